@@ -1,0 +1,94 @@
+//! Neighbour search: multi-level grid ([`multilevel_grid`]) producing a Verlet half pair
+//! list with skin ([`pair_list`]), spatial sorting of particles at each rebuild, and contact
+//! history carried over rebuilds.
+//!
+//! * A pair (i, j) is listed when `|x_i − x_j| < R_i + R_j + skin`; the list is rebuilt when
+//!   any particle has moved more than skin/2 since the last build (then no pair can come into
+//!   contact unlisted).
+//! * Periodic axes (x and/or y) use a fixed image shift per pair, chosen at build time
+//!   (minimum image); positions are wrapped into the box at each rebuild.
+//! * Each pair is stored with the particle of smaller **id** first, so its history (a
+//!   physical vector in that orientation) stays valid whatever the index order; the history
+//!   is found again after a rebuild by matching (a, b) through the old→new index map, with
+//!   per-particle buckets (O(pairs), no hashing, deterministic).
+
+pub mod multilevel_grid;
+pub mod pair_list;
+
+use glam::DVec3;
+
+pub use multilevel_grid::MultiLevelGrid;
+pub use pair_list::{Carried, Pair, PairList};
+
+/// Periodic axes of the domain: `Some((lo, hi))` for a periodic x or y.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Periodicity {
+    /// x range if periodic.
+    pub x: Option<(f64, f64)>,
+    /// y range if periodic.
+    pub y: Option<(f64, f64)>,
+}
+
+impl Periodicity {
+    /// Box length of axis 0 (x) or 1 (y), if periodic.
+    #[inline]
+    pub fn range(&self, axis: usize) -> Option<(f64, f64)> {
+        match axis {
+            0 => self.x,
+            1 => self.y,
+            _ => None,
+        }
+    }
+
+    /// The 9 image shifts, indexed by `(sx + 1) + 3 (sy + 1)` with `sx, sy ∈ {−1, 0, 1}`:
+    /// `(sx Lx, sy Ly, 0)`. Code 4 is no shift; the opposite of code c is `8 − c`.
+    pub fn shift_table(&self) -> [DVec3; 9] {
+        let lx = self.x.map(|(a, b)| b - a).unwrap_or(0.0);
+        let ly = self.y.map(|(a, b)| b - a).unwrap_or(0.0);
+        let mut t = [DVec3::ZERO; 9];
+        for sy in -1i32..=1 {
+            for sx in -1i32..=1 {
+                t[((sx + 1) + 3 * (sy + 1)) as usize] = DVec3::new(sx as f64 * lx, sy as f64 * ly, 0.0);
+            }
+        }
+        t
+    }
+
+    /// Wrap a position into the periodic box.
+    #[inline]
+    pub fn wrap(&self, mut p: DVec3) -> DVec3 {
+        if let Some((lo, hi)) = self.x {
+            let l = hi - lo;
+            if p.x < lo || p.x >= hi {
+                p.x -= l * ((p.x - lo) / l).floor();
+                if p.x >= hi {
+                    p.x = lo;
+                }
+            }
+        }
+        if let Some((lo, hi)) = self.y {
+            let l = hi - lo;
+            if p.y < lo || p.y >= hi {
+                p.y -= l * ((p.y - lo) / l).floor();
+                if p.y >= hi {
+                    p.y = lo;
+                }
+            }
+        }
+        p
+    }
+
+    /// Minimum-image difference `a − b`.
+    #[inline]
+    pub fn min_image(&self, mut d: DVec3) -> DVec3 {
+        if let Some((lo, hi)) = self.x {
+            let l = hi - lo;
+            d.x -= l * (d.x / l).round();
+        }
+        if let Some((lo, hi)) = self.y {
+            let l = hi - lo;
+            d.y -= l * (d.y / l).round();
+        }
+        d
+    }
+}

@@ -1,0 +1,366 @@
+//! `screenflow check`: the derived numbers of a scene and the time-step verdict.
+//!
+//! The largest expected impact speed (for the Hertz contact time) is, unless the scene gives
+//! `stability.impact_speed_m_s`: for a screen, the speed of a particle dropped from the top of
+//! the feed box with its initial velocity, sqrt(|v0|^2 + 2 g h), plus the deck's peak speed
+//! A w; for particles from a file, twice the fastest particle (two approaching each other) plus
+//! the fastest wall plus the free-fall speed over the height of the packing; at least 1 m/s.
+//! The shortest contact is that of the smallest sphere with its own kind or with a wall
+//! (t_c scales with R, validation.md 3.1).
+//!
+//! The estimated particle-steps of a screen assume every fed particle rides the whole deck at
+//! a nominal transport speed of 0.3 m/s: an upper bound, since fines pass much earlier.
+
+use std::f64::consts::PI;
+
+use serde::Serialize;
+
+use crate::error::Error;
+use crate::scene::Scene;
+use crate::scene::model::MaterialId;
+use crate::stability::{hertz_impact, rayleigh_time_s};
+
+/// Nominal transport speed used to estimate the hold-up of a screen, m/s.
+pub const NOMINAL_TRANSPORT_SPEED_M_S: f64 = 0.3;
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Report {
+    pub scene: String,
+    pub dt_s: f64,
+    pub steps: u64,
+    pub duration_s: f64,
+    pub classes: Vec<ClassReport>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub initial_particles: Option<InitialReport>,
+    pub smallest_rayleigh_time_s: f64,
+    pub smallest_rayleigh_radius_m: f64,
+    pub dt_fraction_of_rayleigh: f64,
+    pub max_dt_fraction_of_rayleigh: f64,
+    pub impact_speed_m_s: f64,
+    pub impact_speed_source: &'static str,
+    pub shortest_contact: ContactReport,
+    pub steps_per_contact: f64,
+    pub min_steps_per_contact: f64,
+    /// Largest dt both limits accept.
+    pub stable_dt_s: f64,
+    pub stable: bool,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub deck: Option<DeckReport>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub vibration: Option<VibrationReport>,
+    pub estimated_particles_alive: f64,
+    pub estimated_particle_steps: f64,
+    pub particle_steps_estimate_method: &'static str,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct ClassReport {
+    pub size_mm: f64,
+    pub mass_percent: f64,
+    pub particle_mass_kg: f64,
+    pub particles_per_s: f64,
+    pub rayleigh_time_s: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct InitialReport {
+    pub count: usize,
+    pub min_radius_m: f64,
+    pub max_radius_m: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct ContactReport {
+    /// `particle-particle` or `particle-wall`.
+    pub kind: &'static str,
+    pub radius_m: f64,
+    pub duration_s: f64,
+    pub max_overlap_fraction_of_radius: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct DeckReport {
+    pub length_m: f64,
+    pub width_m: f64,
+    pub panels: u32,
+    pub aperture_count: u64,
+    pub smallest_opening_mm: f64,
+    pub open_area_percent: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct VibrationReport {
+    pub peak_speed_m_s: f64,
+    pub peak_acceleration_g: f64,
+    /// Gamma = A w^2 sin(stroke angle to the deck) / (g cos incline).
+    pub throw_number: f64,
+    pub stroke_angle_to_deck_deg: f64,
+}
+
+struct ParticleKind {
+    material: MaterialId,
+    radius_m: f64,
+}
+
+/// Computes the report of a resolved scene.
+pub fn report(scene: &Scene) -> Report {
+    let g = norm(scene.gravity_m_s2);
+    let mut kinds: Vec<ParticleKind> = Vec::new();
+    let mut classes = Vec::new();
+    if let Some(feed) = &scene.feed {
+        let m = &scene.materials[feed.material];
+        for class in &feed.classes {
+            kinds.push(ParticleKind { material: feed.material, radius_m: class.radius_m });
+            classes.push(ClassReport {
+                size_mm: class.size_m * 1e3,
+                mass_percent: class.mass_fraction * 100.0,
+                particle_mass_kg: class.particle_mass_kg,
+                particles_per_s: class.particles_per_s,
+                rayleigh_time_s: rayleigh(m, class.radius_m),
+            });
+        }
+    }
+    let initial_particles = scene.particles.as_ref().map(|p| {
+        kinds.push(ParticleKind { material: p.material, radius_m: p.min_radius_m });
+        InitialReport { count: p.count, min_radius_m: p.min_radius_m, max_radius_m: p.max_radius_m }
+    });
+
+    let (smallest_rayleigh_time_s, smallest_rayleigh_radius_m) = kinds
+        .iter()
+        .map(|k| (rayleigh(&scene.materials[k.material], k.radius_m), k.radius_m))
+        .fold((f64::INFINITY, 0.0), |best, x| if x.0 < best.0 { x } else { best });
+
+    let (impact_speed_m_s, impact_speed_source) = impact_speed(scene, g);
+    let shortest_contact = shortest_contact(scene, &kinds, impact_speed_m_s);
+    let stab = &scene.stability;
+    let stable_dt_s = (stab.max_dt_fraction_of_rayleigh * smallest_rayleigh_time_s)
+        .min(shortest_contact.duration_s / stab.min_steps_per_contact);
+
+    let deck = scene.deck.as_ref().map(|d| DeckReport {
+        length_m: d.length_m(),
+        width_m: d.width_m(),
+        panels: d.panels_along * d.panels_across,
+        aperture_count: d.aperture_count(),
+        smallest_opening_mm: d.smallest_opening_m() * 1e3,
+        open_area_percent: d.open_area_fraction() * 100.0,
+    });
+    let vibration = scene.vibration.as_ref().map(|v| {
+        let incline = scene.deck.as_ref().map_or(0.0, |d| d.incline_rad);
+        let to_deck = v.angle_rad + incline;
+        VibrationReport {
+            peak_speed_m_s: v.peak_speed_m_s(),
+            peak_acceleration_g: v.peak_acceleration_m_s2() / g,
+            throw_number: v.peak_acceleration_m_s2() * to_deck.sin() / (g * incline.cos()),
+            stroke_angle_to_deck_deg: to_deck.to_degrees(),
+        }
+    });
+
+    let (estimated_particles_alive, particle_steps_estimate_method) = match (&scene.feed, &scene.deck) {
+        (Some(feed), Some(deck)) => {
+            let per_s: f64 = feed.classes.iter().map(|c| c.particles_per_s).sum();
+            let residence = deck.length_m() / NOMINAL_TRANSPORT_SPEED_M_S;
+            (per_s * residence.min(scene.duration_s), "upper bound: every fed particle rides the whole deck at 0.3 m/s")
+        }
+        _ => (
+            scene.particles.as_ref().map_or(0.0, |p| p.count as f64),
+            "particles from the file, all alive for the whole run",
+        ),
+    };
+    let estimated_particle_steps = estimated_particles_alive * scene.steps as f64;
+
+    Report {
+        scene: scene.name.clone(),
+        dt_s: scene.dt_s,
+        steps: scene.steps,
+        duration_s: scene.duration_s,
+        classes,
+        initial_particles,
+        smallest_rayleigh_time_s,
+        smallest_rayleigh_radius_m,
+        dt_fraction_of_rayleigh: scene.dt_s / smallest_rayleigh_time_s,
+        max_dt_fraction_of_rayleigh: stab.max_dt_fraction_of_rayleigh,
+        impact_speed_m_s,
+        impact_speed_source,
+        steps_per_contact: shortest_contact.duration_s / scene.dt_s,
+        min_steps_per_contact: stab.min_steps_per_contact,
+        shortest_contact,
+        stable_dt_s,
+        stable: scene.dt_s <= stable_dt_s,
+        deck,
+        vibration,
+        estimated_particles_alive,
+        estimated_particle_steps,
+        particle_steps_estimate_method,
+    }
+}
+
+/// Refuses a scene whose time step is above what the report accepts (exit code 2).
+pub fn require_stable(report: &Report) -> Result<(), Error> {
+    if report.stable {
+        return Ok(());
+    }
+    Err(Error::Refused(format!(
+        "time.dt_s = {:e} s is not stable for scene '{}': it is {:.1} % of the smallest Rayleigh time \
+         ({:.2} us, limit {:.0} %) and gives {:.1} steps per contact (at {:.2} m/s, limit {}); \
+         a dt_s of at most {:.3e} s would be accepted",
+        report.dt_s,
+        report.scene,
+        100.0 * report.dt_fraction_of_rayleigh,
+        report.smallest_rayleigh_time_s * 1e6,
+        100.0 * report.max_dt_fraction_of_rayleigh,
+        report.steps_per_contact,
+        report.impact_speed_m_s,
+        report.min_steps_per_contact,
+        report.stable_dt_s
+    )))
+}
+
+fn rayleigh(m: &crate::scene::model::Material, radius_m: f64) -> f64 {
+    rayleigh_time_s(radius_m, m.density_kg_m3.unwrap_or(f64::NAN), m.shear_modulus_pa, m.poisson_ratio)
+}
+
+fn norm(v: [f64; 3]) -> f64 {
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+}
+
+fn impact_speed(scene: &Scene, g: f64) -> (f64, &'static str) {
+    if let Some(v) = scene.stability.impact_speed_m_s {
+        return (v, "given in stability.impact_speed_m_s");
+    }
+    let wall_speed = scene.walls.iter().map(|w| w.motion().peak_speed_m_s()).fold(0.0, f64::max);
+    let deck_speed = scene.vibration.as_ref().map_or(0.0, |v| v.peak_speed_m_s());
+    let mut speed: f64 = 0.0;
+    if let Some(feed) = &scene.feed {
+        let v0 = norm(feed.initial_velocity_m_s);
+        speed = speed.max((v0 * v0 + 2.0 * g * feed.box_max_m[2]).sqrt() + deck_speed.max(wall_speed));
+    }
+    if let Some(p) = &scene.particles {
+        let fastest = p.data.velocity_m_s.iter().map(|v| norm(*v)).fold(0.0, f64::max);
+        let (low, high) = p
+            .data
+            .position_m
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| (lo.min(x[2]), hi.max(x[2])));
+        speed = speed.max(2.0 * fastest + wall_speed.max(deck_speed) + (2.0 * g * (high - low).max(0.0)).sqrt());
+    }
+    (speed.max(1.0), "estimated from the feed drop, the particles' speeds and the walls' peak speed")
+}
+
+fn shortest_contact(scene: &Scene, kinds: &[ParticleKind], speed: f64) -> ContactReport {
+    let wall_materials: Vec<MaterialId> = scene
+        .deck
+        .iter()
+        .map(|d| d.material)
+        .chain(scene.walls.iter().map(|w| w.material()))
+        .collect();
+    let pair_of = |a: MaterialId, b: MaterialId| {
+        let key = [a.min(b), a.max(b)];
+        scene.interactions.iter().find(|i| i.materials == key)
+    };
+    let mut best = ContactReport { kind: "none", radius_m: 0.0, duration_s: f64::INFINITY, max_overlap_fraction_of_radius: 0.0 };
+    for k in kinds {
+        let density = scene.materials[k.material].density_kg_m3.unwrap_or(f64::NAN);
+        let mass = density * 4.0 / 3.0 * PI * k.radius_m.powi(3);
+        let mut consider = |kind: &'static str, m_eff: f64, r_eff: f64, y_eff: f64| {
+            let impact = hertz_impact(m_eff, r_eff, y_eff, speed);
+            if impact.duration_s < best.duration_s {
+                best = ContactReport {
+                    kind,
+                    radius_m: k.radius_m,
+                    duration_s: impact.duration_s,
+                    max_overlap_fraction_of_radius: impact.max_overlap_m / k.radius_m,
+                };
+            }
+        };
+        if let Some(pair) = pair_of(k.material, k.material) {
+            consider("particle-particle", 0.5 * mass, 0.5 * k.radius_m, pair.effective_youngs_pa);
+        }
+        for &w in &wall_materials {
+            if let Some(pair) = pair_of(k.material, w) {
+                consider("particle-wall", mass, k.radius_m, pair.effective_youngs_pa);
+            }
+        }
+    }
+    best
+}
+
+/// The report as a person reads it.
+pub fn render_text(r: &Report) -> String {
+    use std::fmt::Write;
+    let mut s = String::new();
+    let _ = writeln!(s, "scene {}: {} steps of {:e} s ({} s simulated)", r.scene, r.steps, r.dt_s, r.duration_s);
+    if !r.classes.is_empty() {
+        let _ = writeln!(s, "\nfeed size classes:");
+        let _ = writeln!(s, "  {:>8}  {:>7}  {:>12}  {:>12}  {:>14}", "size mm", "mass %", "mass g", "per second", "Rayleigh us");
+        for c in &r.classes {
+            let _ = writeln!(
+                s,
+                "  {:>8.1}  {:>7.2}  {:>12.4}  {:>12.1}  {:>14.1}",
+                c.size_mm,
+                c.mass_percent,
+                c.particle_mass_kg * 1e3,
+                c.particles_per_s,
+                c.rayleigh_time_s * 1e6
+            );
+        }
+        let total: f64 = r.classes.iter().map(|c| c.particles_per_s).sum();
+        let _ = writeln!(s, "  particles fed per second: {total:.0}");
+    }
+    if let Some(p) = &r.initial_particles {
+        let _ = writeln!(
+            s,
+            "\ninitial particles: {} with radius {:.3} to {:.3} mm",
+            p.count,
+            p.min_radius_m * 1e3,
+            p.max_radius_m * 1e3
+        );
+    }
+    let _ = writeln!(s, "\ntime step:");
+    let _ = writeln!(
+        s,
+        "  smallest Rayleigh time: {:.2} us (radius {:.2} mm)",
+        r.smallest_rayleigh_time_s * 1e6,
+        r.smallest_rayleigh_radius_m * 1e3
+    );
+    let _ = writeln!(
+        s,
+        "  dt = {:.1} % of it (limit {:.0} %)",
+        100.0 * r.dt_fraction_of_rayleigh,
+        100.0 * r.max_dt_fraction_of_rayleigh
+    );
+    let _ = writeln!(s, "  largest expected impact speed: {:.2} m/s ({})", r.impact_speed_m_s, r.impact_speed_source);
+    let _ = writeln!(
+        s,
+        "  shortest Hertz contact: {:.1} us, {} of radius {:.2} mm, peak overlap {:.1} % of radius",
+        r.shortest_contact.duration_s * 1e6,
+        r.shortest_contact.kind,
+        r.shortest_contact.radius_m * 1e3,
+        100.0 * r.shortest_contact.max_overlap_fraction_of_radius
+    );
+    let _ = writeln!(s, "  steps per contact: {:.1} (at least {} required)", r.steps_per_contact, r.min_steps_per_contact);
+    let _ = writeln!(
+        s,
+        "  verdict: {} (largest accepted dt {:.3e} s)",
+        if r.stable { "stable" } else { "UNSTABLE" },
+        r.stable_dt_s
+    );
+    if let Some(d) = &r.deck {
+        let _ = writeln!(s, "\ndeck: {:.3} x {:.3} m, {} panels", d.length_m, d.width_m, d.panels);
+        let _ = writeln!(s, "  apertures: {} (smallest opening {:.2} mm)", d.aperture_count, d.smallest_opening_mm);
+        let _ = writeln!(s, "  open area: {:.2} %", d.open_area_percent);
+    }
+    if let Some(v) = &r.vibration {
+        let _ = writeln!(
+            s,
+            "\nvibration: peak speed {:.3} m/s, peak acceleration {:.2} g, stroke {:.1} deg to the deck",
+            v.peak_speed_m_s, v.peak_acceleration_g, v.stroke_angle_to_deck_deg
+        );
+        let _ = writeln!(s, "  throw number: {:.2}", v.throw_number);
+    }
+    let _ = writeln!(
+        s,
+        "\nestimated particles alive: {:.0}; particle-steps: {:.2e} ({})",
+        r.estimated_particles_alive, r.estimated_particle_steps, r.particle_steps_estimate_method
+    );
+    s
+}

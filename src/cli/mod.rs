@@ -1,0 +1,75 @@
+//! The command line: raw arguments (clap) to a command, and errors to exit codes.
+//!
+//! Exit codes (contract): 0 success, 1 run-time failure, 2 bad input.
+
+mod check;
+pub mod schema;
+
+use std::ffi::OsString;
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand, ValueEnum};
+
+use crate::error::Error;
+
+#[derive(Debug, Parser)]
+#[command(name = "screenflow", version, about = "DEM simulator of vibrating screens")]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Validate a scene without running it and print its derived numbers.
+    Check {
+        scene: PathBuf,
+        /// Print the report as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Print a JSON Schema (scene) or a table schema (events, states, diagnostics).
+    Schema { which: SchemaKind },
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum SchemaKind {
+    Scene,
+    Events,
+    States,
+    Diagnostics,
+}
+
+/// Runs the command line and returns the process exit code.
+pub fn run(args: impl IntoIterator<Item = OsString>) -> i32 {
+    let cli = match Cli::try_parse_from(args) {
+        Ok(cli) => cli,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return code;
+        }
+    };
+    let result = match cli.command {
+        Command::Check { scene, json } => check::run(&scene, json),
+        Command::Schema { which } => schema::run(which),
+    };
+    match result {
+        Ok(()) => 0,
+        Err(e) => {
+            report(&e);
+            e.exit_code()
+        }
+    }
+}
+
+fn report(e: &Error) {
+    match e {
+        Error::Inputs(list) => {
+            for item in list {
+                eprintln!("error: {item}");
+            }
+        }
+        other => eprintln!("error: {other}"),
+    }
+}

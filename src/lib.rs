@@ -1,0 +1,17 @@
+//! screenflow: a discrete element simulator of vibrating screens.
+//!
+//! Promises, each held by a test: a scene file is either resolved into SI with its derived
+//! numbers or refused with the file, line, column, YAML path and what was expected; every
+//! table written is a complete Parquet file or not visible at all; the same scene and seed give
+//! the same events on 1 or 2 threads.
+
+pub mod check;
+pub mod cli;
+pub mod deck;
+pub mod error;
+pub mod material;
+pub mod output;
+pub mod progress;
+pub mod scene;
+pub mod stability;
+pub mod yaml;

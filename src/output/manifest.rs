@@ -1,0 +1,155 @@
+//! manifest.json: what a run is, how it went, and its mass balance.
+//!
+//! Written when the run starts (status `running`) and rewritten at the end; each write goes to a
+//! temporary file that is renamed over the old one, so a reader never sees half a manifest.
+
+use std::path::Path;
+use std::time::{SystemTime, UNIX_EPOCH};
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::Error;
+use crate::output::part_writer::TableStats;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    Running,
+    Complete,
+    Interrupted,
+    Failed,
+}
+
+/// Counts and masses of every fed particle's fate; closes when fed = the other four.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct MassBalance {
+    pub fed_count: u64,
+    pub passed_count: u64,
+    pub discharged_count: u64,
+    pub lost_count: u64,
+    pub on_deck_count: u64,
+    pub fed_mass_kg: f64,
+    pub passed_mass_kg: f64,
+    pub discharged_mass_kg: f64,
+    pub lost_mass_kg: f64,
+    pub on_deck_mass_kg: f64,
+}
+
+impl MassBalance {
+    /// Whether counts close exactly and masses to a relative rounding tolerance.
+    pub fn closes(&self) -> bool {
+        let counted = self.passed_count + self.discharged_count + self.lost_count + self.on_deck_count;
+        let mass = self.passed_mass_kg + self.discharged_mass_kg + self.lost_mass_kg + self.on_deck_mass_kg;
+        counted == self.fed_count && (mass - self.fed_mass_kg).abs() <= 1e-9 * self.fed_mass_kg.max(1e-300)
+    }
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Manifest {
+    pub screenflow_version: String,
+    pub git_rev: Option<String>,
+    pub schema_version: String,
+    /// The resolved scene.
+    pub scene: serde_json::Value,
+    pub status: Status,
+    pub error: Option<String>,
+    pub started_at: String,
+    pub finished_at: Option<String>,
+    pub wall_time_s: f64,
+    pub simulated_time_s: f64,
+    pub steps: u64,
+    pub threads: u32,
+    pub particle_steps: u64,
+    pub particle_steps_per_s: f64,
+    pub mass_balance: MassBalance,
+    pub mass_balance_closes: bool,
+    /// Parts, rows and bytes written per table.
+    pub tables: std::collections::BTreeMap<String, TableStats>,
+}
+
+impl Manifest {
+    pub fn write(&self, run_dir: &Path) -> Result<(), Error> {
+        let path = run_dir.join("manifest.json");
+        let temporary = run_dir.join(".manifest.json.tmp");
+        let mut text = serde_json::to_string_pretty(self).expect("a manifest serializes");
+        text.push('\n');
+        std::fs::write(&temporary, text).map_err(|e| Error::io(format!("cannot write {}", temporary.display()), e))?;
+        std::fs::rename(&temporary, &path).map_err(|e| Error::io(format!("cannot write {}", path.display()), e))
+    }
+
+    pub fn read(run_dir: &Path) -> Result<Manifest, Error> {
+        let path = run_dir.join("manifest.json");
+        let text = std::fs::read_to_string(&path).map_err(|e| Error::io(format!("cannot read {}", path.display()), e))?;
+        serde_json::from_str(&text).map_err(|e| Error::Run(format!("{} is not a screenflow manifest: {e}", path.display())))
+    }
+}
+
+/// The git revision the binary was built from, when it was built in a git checkout.
+pub fn git_rev() -> Option<String> {
+    option_env!("SCREENFLOW_GIT_REV").filter(|r| !r.is_empty()).map(str::to_string)
+}
+
+/// Now as RFC 3339 UTC with milliseconds, e.g. `2026-12-13T19:04:05.123Z`.
+pub fn now_rfc3339() -> String {
+    rfc3339(SystemTime::now())
+}
+
+pub fn rfc3339(time: SystemTime) -> String {
+    let since = time.duration_since(UNIX_EPOCH).unwrap_or_default();
+    let secs = since.as_secs() as i64;
+    let (days, rem) = (secs.div_euclid(86_400), secs.rem_euclid(86_400));
+    let (year, month, day) = civil_from_days(days);
+    format!(
+        "{year:04}-{month:02}-{day:02}T{:02}:{:02}:{:02}.{:03}Z",
+        rem / 3600,
+        rem % 3600 / 60,
+        rem % 60,
+        since.subsec_millis()
+    )
+}
+
+/// Gregorian date of a day count from 1970-01-01 (H. Hinnant's `civil_from_days` algorithm).
+fn civil_from_days(z: i64) -> (i64, u32, u32) {
+    let z = z + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let day = (doy - (153 * mp + 2) / 5 + 1) as u32;
+    let month = if mp < 10 { mp + 3 } else { mp - 9 } as u32;
+    let year = yoe + era * 400 + i64::from(month <= 2);
+    (year, month, day)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::time::Duration;
+
+    #[test]
+    fn rfc3339_of_known_instants() {
+        assert_eq!(rfc3339(UNIX_EPOCH), "1970-01-01T00:00:00.000Z");
+        // 2000-02-29 12:34:56.789 UTC is 951827696.789 s after the epoch (a leap day).
+        let t = UNIX_EPOCH + Duration::from_millis(951_827_696_789);
+        assert_eq!(rfc3339(t), "2000-02-29T12:34:56.789Z");
+    }
+
+    #[test]
+    fn mass_balance_closes_only_when_everything_is_accounted_for() {
+        let mut b = MassBalance {
+            fed_count: 3,
+            passed_count: 1,
+            discharged_count: 1,
+            on_deck_count: 1,
+            fed_mass_kg: 0.6,
+            passed_mass_kg: 0.1,
+            discharged_mass_kg: 0.2,
+            on_deck_mass_kg: 0.3,
+            ..Default::default()
+        };
+        assert!(b.closes());
+        b.on_deck_count = 0;
+        assert!(!b.closes());
+    }
+}

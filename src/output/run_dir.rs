@@ -1,0 +1,151 @@
+//! The run directory: manifest.json and one folder of Parquet parts per table.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use crate::error::{Error, InputError};
+use crate::output::columns::{self, Column, SCHEMA_VERSION, Table};
+use crate::output::manifest::{self, MassBalance, Manifest, Status};
+use crate::output::part_writer::{PartOptions, TableWriter};
+use crate::output::rows::{DiagnosticsRows, EventRows, StateRows};
+use crate::scene::Scene;
+
+/// How a run ended, for the final manifest.
+#[derive(Debug, Clone)]
+pub struct RunOutcome {
+    pub status: Status,
+    pub error: Option<String>,
+    pub steps: u64,
+    pub simulated_time_s: f64,
+    pub particle_steps: u64,
+    pub mass_balance: MassBalance,
+}
+
+/// An open run directory with a writer per table the scene asks for.
+pub struct RunDir {
+    path: PathBuf,
+    pub events: Option<TableWriter<EventRows>>,
+    pub states: Option<TableWriter<StateRows>>,
+    pub diagnostics: Option<TableWriter<DiagnosticsRows>>,
+    manifest: Manifest,
+    started: Instant,
+}
+
+impl RunDir {
+    /// Creates `path` (refusing one that already holds a run), writes the `running` manifest
+    /// and starts the writers.
+    pub fn create(path: &Path, scene: &Scene, threads: u32, options: PartOptions) -> Result<Self, Error> {
+        if path.join("manifest.json").exists() {
+            return Err(InputError::new(
+                path,
+                "",
+                "this directory already holds a run (manifest.json): choose another --out, or use --resume",
+            )
+            .into());
+        }
+        std::fs::create_dir_all(path).map_err(|e| Error::io(format!("cannot create {}", path.display()), e))?;
+        let scene_json = serde_json::to_value(scene).expect("a resolved scene serializes");
+        let scene_text = scene_json.to_string();
+        let outputs = &scene.outputs;
+        let options = PartOptions { part_size_bytes: outputs.part_size_bytes, ..options };
+
+        let open = |table: Table, cols: Vec<Column>| -> Result<(Vec<Column>, Vec<(String, String)>), Error> {
+            let metadata = vec![
+                ("screenflow.scene".to_string(), scene_text.clone()),
+                ("screenflow.schema_version".to_string(), SCHEMA_VERSION.to_string()),
+                ("screenflow.table".to_string(), table.name().to_string()),
+                ("screenflow.units".to_string(), columns::units_json(&cols)),
+            ];
+            Ok((cols, metadata))
+        };
+        let events = if outputs.events {
+            let (cols, meta) = open(Table::Events, columns::events())?;
+            Some(TableWriter::spawn(&path.join("events"), &cols, columns::arrow_schema(&cols), meta, options.clone())?)
+        } else {
+            None
+        };
+        let states = match &outputs.states {
+            Some(s) => {
+                let (cols, meta) = open(Table::States, columns::states_for(&s.columns))?;
+                Some(TableWriter::spawn(&path.join("states"), &cols, columns::arrow_schema(&cols), meta, options.clone())?)
+            }
+            None => None,
+        };
+        let diagnostics = match &outputs.diagnostics {
+            Some(_) => {
+                let (cols, meta) = open(Table::Diagnostics, columns::diagnostics())?;
+                Some(TableWriter::spawn(&path.join("diagnostics"), &cols, columns::arrow_schema(&cols), meta, options)?)
+            }
+            None => None,
+        };
+
+        let manifest = Manifest {
+            screenflow_version: env!("CARGO_PKG_VERSION").to_string(),
+            git_rev: manifest::git_rev(),
+            schema_version: SCHEMA_VERSION.to_string(),
+            scene: scene_json,
+            status: Status::Running,
+            error: None,
+            started_at: manifest::now_rfc3339(),
+            finished_at: None,
+            wall_time_s: 0.0,
+            simulated_time_s: 0.0,
+            steps: 0,
+            threads,
+            particle_steps: 0,
+            particle_steps_per_s: 0.0,
+            mass_balance: MassBalance::default(),
+            mass_balance_closes: true,
+            tables: BTreeMap::new(),
+        };
+        manifest.write(path)?;
+        Ok(RunDir { path: path.to_path_buf(), events, states, diagnostics, manifest, started: Instant::now() })
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Closes every table and writes the final manifest. A writer error turns a complete run
+    /// into a failed one (the files already renamed stay readable).
+    pub fn finish(mut self, outcome: RunOutcome) -> Result<Manifest, Error> {
+        let mut writer_error: Option<Error> = None;
+        let mut tables = BTreeMap::new();
+        let mut close = |name: &str, result: Option<Result<_, Error>>| match result {
+            Some(Ok(stats)) => {
+                tables.insert(name.to_string(), stats);
+            }
+            Some(Err(e)) => {
+                writer_error.get_or_insert(e);
+            }
+            None => {}
+        };
+        close("events", self.events.take().map(TableWriter::finish));
+        close("states", self.states.take().map(TableWriter::finish));
+        close("diagnostics", self.diagnostics.take().map(TableWriter::finish));
+
+        let wall = self.started.elapsed().as_secs_f64();
+        let m = &mut self.manifest;
+        m.status = outcome.status;
+        m.error = outcome.error;
+        if let Some(e) = &writer_error {
+            m.status = Status::Failed;
+            m.error.get_or_insert_with(|| e.to_string());
+        }
+        m.finished_at = Some(manifest::now_rfc3339());
+        m.wall_time_s = wall;
+        m.simulated_time_s = outcome.simulated_time_s;
+        m.steps = outcome.steps;
+        m.particle_steps = outcome.particle_steps;
+        m.particle_steps_per_s = if wall > 0.0 { outcome.particle_steps as f64 / wall } else { 0.0 };
+        m.mass_balance = outcome.mass_balance;
+        m.mass_balance_closes = outcome.mass_balance.closes();
+        m.tables = tables;
+        m.write(&self.path)?;
+        match writer_error {
+            Some(e) => Err(e),
+            None => Ok(self.manifest.clone()),
+        }
+    }
+}

@@ -1,0 +1,269 @@
+//! The resolved scene: validated, in SI units, with the derived numbers computed once.
+//!
+//! This is what the solver and the writers use, and what manifest.json and every Parquet file
+//! carry (as JSON) so that a run can be understood without its scene file.
+
+use std::path::PathBuf;
+
+use serde::Serialize;
+
+use crate::deck::ApertureLattice;
+use crate::scene::raw::{NormalModel, ParticleShape, RollingModel, StateColumn, TangentialModel};
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Scene {
+    pub name: String,
+    pub description: Option<String>,
+    /// The scene file this was resolved from.
+    pub source_file: PathBuf,
+    pub seed: u64,
+    pub threads: u32,
+    pub dt_s: f64,
+    pub duration_s: f64,
+    pub steps: u64,
+    pub gravity_m_s2: [f64; 3],
+    pub materials: Vec<Material>,
+    pub contact: ContactModel,
+    pub interactions: Vec<Interaction>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub deck: Option<Deck>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub vibration: Option<Vibration>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub feed: Option<Feed>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub walls: Vec<Wall>,
+    #[serde(skip_serializing_if = "Periodic::is_none")]
+    pub periodic: Periodic,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub particles: Option<InitialParticles>,
+    pub stability: Stability,
+    pub outputs: Outputs,
+}
+
+/// Index into [`Scene::materials`].
+pub type MaterialId = usize;
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Material {
+    pub name: String,
+    pub density_kg_m3: Option<f64>,
+    pub youngs_modulus_pa: f64,
+    pub poisson_ratio: f64,
+    pub shear_modulus_pa: f64,
+}
+
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct ContactModel {
+    pub normal: NormalModel,
+    pub tangential: TangentialModel,
+    pub rolling: RollingModel,
+    pub limit_force: bool,
+}
+
+/// Contact parameters of one pair of materials, with the mixed moduli.
+#[derive(Debug, Clone, Serialize)]
+pub struct Interaction {
+    pub materials: [MaterialId; 2],
+    pub restitution: f64,
+    pub sliding_friction: f64,
+    pub rolling_friction: f64,
+    pub effective_youngs_pa: f64,
+    pub effective_shear_pa: f64,
+    pub damping_beta: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Deck {
+    pub material: MaterialId,
+    pub incline_rad: f64,
+    pub panels_along: u32,
+    pub panels_across: u32,
+    pub panel_length_m: f64,
+    pub panel_width_m: f64,
+    pub thickness_m: f64,
+    /// Lattice of every panel, `along * panels_across + across`.
+    pub panels: Vec<ApertureLattice>,
+    pub side_wall_height_m: f64,
+    pub back_wall_height_m: f64,
+}
+
+impl Deck {
+    pub fn length_m(&self) -> f64 {
+        f64::from(self.panels_along) * self.panel_length_m
+    }
+    pub fn width_m(&self) -> f64 {
+        f64::from(self.panels_across) * self.panel_width_m
+    }
+    pub fn panel(&self, along: u32, across: u32) -> &ApertureLattice {
+        &self.panels[(along * self.panels_across + across) as usize]
+    }
+    pub fn aperture_count(&self) -> u64 {
+        self.panels.iter().map(ApertureLattice::aperture_count).sum()
+    }
+    /// Open area as a fraction of the deck surface.
+    pub fn open_area_fraction(&self) -> f64 {
+        let open: f64 = self.panels.iter().map(ApertureLattice::open_area_m2).sum();
+        open / (self.length_m() * self.width_m())
+    }
+    /// Smallest opening dimension over all panels (the aperture width of the screen), m.
+    pub fn smallest_opening_m(&self) -> f64 {
+        self.panels
+            .iter()
+            .map(|p| p.opening_along_m.min(p.opening_across_m))
+            .fold(f64::INFINITY, f64::min)
+    }
+}
+
+/// Linear vibration of the deck frame, x(t) = A d sin(2 pi f t + phase).
+#[derive(Debug, Clone, Serialize)]
+pub struct Vibration {
+    /// Peak displacement (half the stroke), m.
+    pub amplitude_m: f64,
+    pub frequency_hz: f64,
+    /// Stroke angle from the downstream horizontal, positive upwards.
+    pub angle_rad: f64,
+    pub phase_rad: f64,
+    /// Unit stroke direction in the world frame (x downstream horizontal, z up).
+    pub direction_world: [f64; 3],
+}
+
+impl Vibration {
+    pub fn angular_frequency_rad_s(&self) -> f64 {
+        2.0 * std::f64::consts::PI * self.frequency_hz
+    }
+    pub fn peak_speed_m_s(&self) -> f64 {
+        self.amplitude_m * self.angular_frequency_rad_s()
+    }
+    pub fn peak_acceleration_m_s2(&self) -> f64 {
+        self.amplitude_m * self.angular_frequency_rad_s().powi(2)
+    }
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Feed {
+    pub material: MaterialId,
+    pub mass_rate_kg_s: f64,
+    pub classes: Vec<SizeClass>,
+    /// Feed box in the deck frame (z from the deck's top surface), m.
+    pub box_min_m: [f64; 3],
+    pub box_max_m: [f64; 3],
+    /// Deck frame, m/s.
+    pub initial_velocity_m_s: [f64; 3],
+    pub stop_s: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct SizeClass {
+    /// Sieve size, m.
+    pub size_m: f64,
+    /// Share of the feed mass, 0 to 1.
+    pub mass_fraction: f64,
+    pub shape: ParticleShape,
+    /// Radius of a spherical particle of the class, m.
+    pub radius_m: f64,
+    pub particle_mass_kg: f64,
+    /// Particles fed per second at the scene's rate.
+    pub particles_per_s: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Wall {
+    Plane { material: MaterialId, point_m: [f64; 3], unit_normal: [f64; 3], motion: Motion },
+    Box { material: MaterialId, min_m: [f64; 3], max_m: [f64; 3], motion: Motion },
+}
+
+impl Wall {
+    pub fn material(&self) -> MaterialId {
+        match self {
+            Wall::Plane { material, .. } | Wall::Box { material, .. } => *material,
+        }
+    }
+    pub fn motion(&self) -> &Motion {
+        match self {
+            Wall::Plane { motion, .. } | Wall::Box { motion, .. } => motion,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Motion {
+    Static,
+    /// x(t) = x0 + A d (sin(w t + phase) - sin(phase)).
+    Sinusoidal { amplitude_m: f64, frequency_hz: f64, unit_direction: [f64; 3], phase_rad: f64 },
+}
+
+impl Motion {
+    pub fn peak_speed_m_s(&self) -> f64 {
+        match self {
+            Motion::Static => 0.0,
+            Motion::Sinusoidal { amplitude_m, frequency_hz, .. } => {
+                amplitude_m * 2.0 * std::f64::consts::PI * frequency_hz
+            }
+        }
+    }
+}
+
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct Periodic {
+    pub x_m: Option<[f64; 2]>,
+    pub y_m: Option<[f64; 2]>,
+}
+
+impl Periodic {
+    pub fn is_none(&self) -> bool {
+        self.x_m.is_none() && self.y_m.is_none()
+    }
+}
+
+/// Particles present at the start, read from a file at resolve time.
+#[derive(Debug, Clone, Serialize)]
+pub struct InitialParticles {
+    pub file: PathBuf,
+    pub material: MaterialId,
+    pub count: usize,
+    pub min_radius_m: f64,
+    pub max_radius_m: f64,
+    /// The particles themselves (not written into JSON: the file is named above).
+    #[serde(skip)]
+    pub data: ParticleTable,
+}
+
+/// Columns of a particle file, SI.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ParticleTable {
+    pub id: Vec<u64>,
+    pub position_m: Vec<[f64; 3]>,
+    pub radius_m: Vec<f64>,
+    pub velocity_m_s: Vec<[f64; 3]>,
+    pub angular_velocity_rad_s: Vec<[f64; 3]>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Stability {
+    pub max_dt_fraction_of_rayleigh: f64,
+    pub min_steps_per_contact: f64,
+    /// Given in the scene, or `None` to estimate it from the scene.
+    pub impact_speed_m_s: Option<f64>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Outputs {
+    pub events: bool,
+    pub states: Option<StatesOutput>,
+    pub diagnostics: Option<DiagnosticsOutput>,
+    pub part_size_bytes: u64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct StatesOutput {
+    pub interval_s: f64,
+    pub columns: Vec<StateColumn>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct DiagnosticsOutput {
+    pub interval_s: f64,
+}

@@ -1,0 +1,689 @@
+//! From the raw scene to the resolved one: every rule a scene must obey, checked in one pass.
+//!
+//! All problems found are reported together, each with its YAML path, line and column, the
+//! value and what was expected. Units are converted to SI here and nowhere else.
+
+use std::collections::BTreeSet;
+use std::fmt::Display;
+use std::path::Path;
+
+use crate::deck::{ApertureLattice, LatticeProblem};
+use crate::error::InputError;
+use crate::material::{self, Elastic};
+use crate::scene::model::*;
+use crate::scene::particles_file;
+use crate::scene::raw::*;
+use crate::yaml::LocationIndex;
+
+/// Mass fractions must sum to 100 % within this many percentage points (rounding in tables).
+pub const MASS_PERCENT_TOLERANCE: f64 = 0.01;
+/// Default of `stability.max_dt_fraction_of_rayleigh`: above a quarter of the Rayleigh time a
+/// dense packing is no longer safely resolved (EDEM practice is 0.2; binary impacts stay within
+/// 3 % up to 1.0, validation.md 6 T3).
+pub const DEFAULT_MAX_DT_FRACTION_OF_RAYLEIGH: f64 = 0.25;
+/// Default of `stability.min_steps_per_contact` (validation.md 3.2: 15 to 20 steps per t_c).
+pub const DEFAULT_MIN_STEPS_PER_CONTACT: f64 = 15.0;
+pub const DEFAULT_PART_SIZE_MIB: f64 = 64.0;
+pub const STANDARD_GRAVITY_M_S2: f64 = 9.81;
+
+/// Collects problems with their coordinates.
+struct Checker<'a> {
+    file: &'a Path,
+    index: &'a LocationIndex,
+    problems: Vec<InputError>,
+}
+
+impl<'a> Checker<'a> {
+    fn fail(&mut self, path: &str, value: impl Display, message: impl Into<String>) {
+        let error = InputError::new(self.file, path, message)
+            .with_value(value)
+            .at(self.index.locate(path));
+        self.problems.push(error);
+    }
+
+    fn fail_here(&mut self, path: &str, message: impl Into<String>) {
+        let error = InputError::new(self.file, path, message).at(self.index.locate(path));
+        self.problems.push(error);
+    }
+
+    /// A finite number; returns it (or 0 after recording the problem).
+    fn finite(&mut self, path: &str, value: f64) -> f64 {
+        if value.is_finite() {
+            value
+        } else {
+            self.fail(path, value, "expected a finite number");
+            0.0
+        }
+    }
+
+    fn positive(&mut self, path: &str, value: f64, what: &str) -> f64 {
+        if value.is_finite() && value > 0.0 {
+            value
+        } else {
+            self.fail(path, value, format!("expected {what} > 0"));
+            f64::NAN
+        }
+    }
+
+    fn non_negative(&mut self, path: &str, value: f64, what: &str) -> f64 {
+        if value.is_finite() && value >= 0.0 {
+            value
+        } else {
+            self.fail(path, value, format!("expected {what} >= 0"));
+            f64::NAN
+        }
+    }
+
+    fn in_range(&mut self, path: &str, value: f64, low: f64, high: f64, what: &str) -> f64 {
+        if value.is_finite() && value >= low && value <= high {
+            value
+        } else {
+            self.fail(path, value, format!("expected {what} between {low} and {high}"));
+            f64::NAN
+        }
+    }
+
+    fn vector(&mut self, path: &str, v: [f64; 3]) -> [f64; 3] {
+        for (i, c) in v.iter().enumerate() {
+            self.finite(&format!("{path}[{i}]"), *c);
+        }
+        v
+    }
+
+    fn unit_vector(&mut self, path: &str, v: [f64; 3]) -> [f64; 3] {
+        let v = self.vector(path, v);
+        let norm = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        if !(norm.is_finite() && norm > 0.0) {
+            self.fail(path, format!("{v:?}"), "expected a non-zero direction");
+            return [0.0, 0.0, 1.0];
+        }
+        [v[0] / norm, v[1] / norm, v[2] / norm]
+    }
+
+    fn interval(&mut self, path: &str, v: [f64; 2], what: &str) -> [f64; 2] {
+        self.finite(&format!("{path}[0]"), v[0]);
+        self.finite(&format!("{path}[1]"), v[1]);
+        if !(v[0] < v[1]) {
+            self.fail(path, format!("{v:?}"), format!("expected [low, high] with low < high ({what})"));
+        }
+        v
+    }
+
+    fn material(&mut self, path: &str, name: &str, names: &[String]) -> MaterialId {
+        match names.iter().position(|n| n == name) {
+            Some(id) => id,
+            None => {
+                self.fail(
+                    path,
+                    name,
+                    format!("unknown material; the scene defines: {}", names.join(", ")),
+                );
+                0
+            }
+        }
+    }
+}
+
+/// Resolves a raw scene read from `file` (the index gives the locations of its nodes).
+pub fn resolve(raw: &RawScene, file: &Path, index: &LocationIndex) -> Result<Scene, Vec<InputError>> {
+    let mut c = Checker { file, index, problems: Vec::new() };
+
+    let threads = match raw.threads {
+        None => 1,
+        Some(0) => {
+            c.fail("threads", 0, "expected at least 1 thread");
+            1
+        }
+        Some(n) => n,
+    };
+    let dt_s = c.positive("time.dt_s", raw.time.dt_s, "a time step");
+    let duration_s = c.positive("time.duration_s", raw.time.duration_s, "a duration");
+    let steps = if dt_s.is_finite() && duration_s.is_finite() {
+        let steps = (duration_s / dt_s).round();
+        if steps < 1.0 || steps > 1e13 {
+            c.fail("time.duration_s", duration_s, format!("gives {steps} steps of dt_s; expected 1 to 1e13"));
+        }
+        steps as u64
+    } else {
+        0
+    };
+    let gravity_m_s2 = match &raw.gravity {
+        Some(g) => c.vector("gravity.vector_m_s2", g.vector_m_s2),
+        None => [0.0, 0.0, -STANDARD_GRAVITY_M_S2],
+    };
+
+    let names: Vec<String> = raw.materials.keys().cloned().collect();
+    if names.is_empty() {
+        c.fail_here("materials", "expected at least one material");
+    }
+    let materials: Vec<Material> = raw
+        .materials
+        .iter()
+        .map(|(name, m)| {
+            let path = format!("materials.{name}");
+            let youngs = c.positive(&format!("{path}.youngs_modulus_pa"), m.youngs_modulus_pa, "Young's modulus");
+            let nu = m.poisson_ratio;
+            if !(nu.is_finite() && nu > -1.0 && nu < 0.5) {
+                c.fail(&format!("{path}.poisson_ratio"), nu, "expected a Poisson's ratio in (-1, 0.5)");
+            }
+            let density = m.density_kg_m3.map(|d| c.positive(&format!("{path}.density_kg_m3"), d, "a density"));
+            let elastic = Elastic { youngs_modulus_pa: youngs, poisson_ratio: nu };
+            Material {
+                name: name.clone(),
+                density_kg_m3: density,
+                youngs_modulus_pa: youngs,
+                poisson_ratio: nu,
+                shear_modulus_pa: elastic.shear_modulus_pa(),
+            }
+        })
+        .collect();
+
+    let contact = ContactModel {
+        normal: raw.contact.normal,
+        tangential: raw.contact.tangential,
+        rolling: raw.contact.rolling,
+        limit_force: raw.contact.limit_force.unwrap_or(false),
+    };
+    if contact.rolling != RollingModel::None && contact.tangential == TangentialModel::None {
+        c.fail(
+            "contact.rolling",
+            format!("{:?}", contact.rolling).to_lowercase(),
+            "rolling resistance needs `tangential: history` (its stiffness comes from the tangential spring)",
+        );
+    }
+
+    let mut interactions: Vec<Interaction> = Vec::new();
+    let mut seen_pairs = BTreeSet::new();
+    for (i, raw_pair) in raw.interactions.iter().enumerate() {
+        let path = format!("interactions[{i}]");
+        let a = c.material(&format!("{path}.between[0]"), &raw_pair.between[0], &names);
+        let b = c.material(&format!("{path}.between[1]"), &raw_pair.between[1], &names);
+        let key = (a.min(b), a.max(b));
+        if !seen_pairs.insert(key) {
+            c.fail(
+                &format!("{path}.between"),
+                format!("[{}, {}]", raw_pair.between[0], raw_pair.between[1]),
+                "this pair of materials is given twice",
+            );
+        }
+        let e = raw_pair.restitution;
+        if !(e.is_finite() && e > 0.0 && e <= 1.0) {
+            c.fail(&format!("{path}.restitution"), e, "expected a coefficient of restitution in (0, 1]");
+        }
+        let mu = c.non_negative(&format!("{path}.sliding_friction"), raw_pair.sliding_friction, "a friction coefficient");
+        let mu_r = match (raw_pair.rolling_friction, contact.rolling) {
+            (Some(mu_r), _) => c.non_negative(&format!("{path}.rolling_friction"), mu_r, "a rolling friction coefficient"),
+            (None, RollingModel::None) => 0.0,
+            (None, _) => {
+                c.fail_here(&path, "missing rolling_friction: the contact model has rolling resistance");
+                0.0
+            }
+        };
+        let (ea, eb) = (elastic_of(&materials, a), elastic_of(&materials, b));
+        interactions.push(Interaction {
+            materials: [key.0, key.1],
+            restitution: e,
+            sliding_friction: mu,
+            rolling_friction: mu_r,
+            effective_youngs_pa: material::effective_youngs_pa(ea, eb),
+            effective_shear_pa: material::effective_shear_pa(ea, eb),
+            damping_beta: material::damping_beta(e.clamp(f64::MIN_POSITIVE, 1.0)),
+        });
+    }
+
+    let deck = raw.deck.as_ref().map(|d| resolve_deck(&mut c, d, &names));
+    let vibration = raw.vibration.as_ref().map(|v| resolve_vibration(&mut c, v, deck.as_ref()));
+    if vibration.is_some() && deck.is_none() {
+        c.fail_here("vibration", "a vibration needs a deck to move: add a `deck` section");
+    }
+    let feed = raw.feed.as_ref().map(|f| resolve_feed(&mut c, f, &names, &materials, deck.as_ref(), duration_s));
+    if feed.is_some() && deck.is_none() {
+        c.fail_here("feed", "a feeder is placed above a deck: add a `deck` section");
+    }
+
+    let walls: Vec<Wall> = raw
+        .walls
+        .iter()
+        .flatten()
+        .enumerate()
+        .map(|(i, w)| resolve_wall(&mut c, &format!("walls[{i}]"), w, &names))
+        .collect();
+
+    let periodic = match &raw.periodic {
+        None => Periodic::default(),
+        Some(p) => {
+            if p.x_m.is_none() && p.y_m.is_none() {
+                c.fail_here("periodic", "expected x_m and/or y_m");
+            }
+            Periodic {
+                x_m: p.x_m.map(|x| c.interval("periodic.x_m", x, "periodic interval")),
+                y_m: p.y_m.map(|y| c.interval("periodic.y_m", y, "periodic interval")),
+            }
+        }
+    };
+
+    let particles = raw.particles.as_ref().and_then(|p| {
+        let material = c.material("particles.material", &p.material, &names);
+        let path = file.parent().unwrap_or(Path::new(".")).join(&p.file);
+        match particles_file::read(&path) {
+            Ok(data) => Some(initial_particles(path, material, data)),
+            Err(problem) => {
+                c.fail("particles.file", &p.file, problem);
+                None
+            }
+        }
+    });
+    if feed.is_none() && raw.particles.is_none() {
+        c.fail_here("", "the scene has no particles: give a `feed` or a `particles` file");
+    }
+
+    // Every material that particles are made of needs a density and a contact with everything
+    // it can touch.
+    let particle_materials: BTreeSet<MaterialId> = feed
+        .iter()
+        .map(|f| f.material)
+        .chain(particles.iter().map(|p| p.material))
+        .collect();
+    let wall_materials: BTreeSet<MaterialId> = deck
+        .iter()
+        .map(|d| d.material)
+        .chain(walls.iter().map(Wall::material))
+        .collect();
+    if c.problems.is_empty() {
+        for &m in &particle_materials {
+            if materials[m].density_kg_m3.is_none() {
+                c.fail_here(
+                    &format!("materials.{}", materials[m].name),
+                    "particles are made of this material: expected density_kg_m3",
+                );
+            }
+            for &other in particle_materials.iter().chain(&wall_materials) {
+                let key = [m.min(other), m.max(other)];
+                if !interactions.iter().any(|i| i.materials == key) {
+                    c.fail_here(
+                        "interactions",
+                        format!(
+                            "missing the contact between {} and {} (they can touch)",
+                            materials[key[0]].name, materials[key[1]].name
+                        ),
+                    );
+                }
+            }
+        }
+    }
+
+    let stability = Stability {
+        max_dt_fraction_of_rayleigh: raw
+            .stability
+            .as_ref()
+            .and_then(|s| s.max_dt_fraction_of_rayleigh)
+            .map(|f| c.in_range("stability.max_dt_fraction_of_rayleigh", f, 1e-6, 1.0, "a fraction"))
+            .unwrap_or(DEFAULT_MAX_DT_FRACTION_OF_RAYLEIGH),
+        min_steps_per_contact: raw
+            .stability
+            .as_ref()
+            .and_then(|s| s.min_steps_per_contact)
+            .map(|n| c.in_range("stability.min_steps_per_contact", n, 2.0, 1e6, "a number of steps"))
+            .unwrap_or(DEFAULT_MIN_STEPS_PER_CONTACT),
+        impact_speed_m_s: raw
+            .stability
+            .as_ref()
+            .and_then(|s| s.impact_speed_m_s)
+            .map(|v| c.positive("stability.impact_speed_m_s", v, "an impact speed")),
+    };
+
+    let outputs = resolve_outputs(&mut c, &raw.outputs, dt_s);
+
+    if !c.problems.is_empty() {
+        return Err(c.problems);
+    }
+    Ok(Scene {
+        name: raw.name.clone(),
+        description: raw.description.clone(),
+        source_file: file.to_path_buf(),
+        seed: raw.seed,
+        threads,
+        dt_s,
+        duration_s,
+        steps,
+        gravity_m_s2,
+        materials,
+        contact,
+        interactions,
+        deck,
+        vibration,
+        feed,
+        walls,
+        periodic,
+        particles,
+        stability,
+        outputs,
+    })
+}
+
+fn elastic_of(materials: &[Material], id: MaterialId) -> Elastic {
+    materials
+        .get(id)
+        .map(|m| Elastic { youngs_modulus_pa: m.youngs_modulus_pa, poisson_ratio: m.poisson_ratio })
+        .unwrap_or(Elastic { youngs_modulus_pa: f64::NAN, poisson_ratio: f64::NAN })
+}
+
+const MM: f64 = 1e-3;
+
+fn resolve_deck(c: &mut Checker, d: &RawDeck, names: &[String]) -> Deck {
+    let material = c.material("deck.material", &d.material, names);
+    let incline = c.in_range("deck.incline_deg", d.incline_deg, 0.0, 60.0, "an incline in degrees");
+    for (path, n) in [("deck.panels_along", d.panels_along), ("deck.panels_across", d.panels_across)] {
+        if n == 0 || n > 10_000 {
+            c.fail(path, n, "expected 1 to 10000 panels");
+        }
+    }
+    let length = c.positive("deck.panel_length_mm", d.panel_length_mm, "a panel length") * MM;
+    let width = c.positive("deck.panel_width_mm", d.panel_width_mm, "a panel width") * MM;
+    let thickness = c.positive("deck.thickness_mm", d.thickness_mm, "a panel thickness") * MM;
+    let side = c.positive("deck.side_walls.height_mm", d.side_walls.height_mm, "a wall height") * MM;
+    let back = c.positive("deck.back_wall.height_mm", d.back_wall.height_mm, "a wall height") * MM;
+
+    let panel_count = (d.panels_along.min(10_000) * d.panels_across.min(10_000)) as usize;
+    let default = resolve_apertures(c, "deck.apertures", &d.apertures, (length, width));
+    let mut panels = vec![default; panel_count];
+    for (i, o) in d.panel_overrides.iter().flatten().enumerate() {
+        let path = format!("deck.panel_overrides[{i}]");
+        if o.along >= d.panels_along {
+            c.fail(&format!("{path}.along"), o.along, format!("expected a panel index below panels_along = {}", d.panels_along));
+            continue;
+        }
+        if o.across >= d.panels_across {
+            c.fail(&format!("{path}.across"), o.across, format!("expected a panel index below panels_across = {}", d.panels_across));
+            continue;
+        }
+        let lattice = resolve_apertures(c, &format!("{path}.apertures"), &o.apertures, (length, width));
+        panels[(o.along * d.panels_across + o.across) as usize] = lattice;
+    }
+    Deck {
+        material,
+        incline_rad: incline.to_radians(),
+        panels_along: d.panels_along,
+        panels_across: d.panels_across,
+        panel_length_m: length,
+        panel_width_m: width,
+        thickness_m: thickness,
+        panels,
+        side_wall_height_m: side,
+        back_wall_height_m: back,
+    }
+}
+
+fn resolve_apertures(c: &mut Checker, path: &str, a: &RawApertures, panel: (f64, f64)) -> ApertureLattice {
+    let width = c.positive(&format!("{path}.width_mm"), a.width_mm, "an aperture width") * MM;
+    let opening = match a.shape {
+        ApertureShape::Square => {
+            if let Some(length) = a.length_mm {
+                c.fail(&format!("{path}.length_mm"), length, "square apertures take only width_mm; use shape: rectangular");
+            }
+            if a.orientation.is_some() {
+                c.fail_here(&format!("{path}.orientation"), "square apertures have no orientation");
+            }
+            (width, width)
+        }
+        ApertureShape::Rectangular => {
+            let length = match a.length_mm {
+                Some(l) => c.positive(&format!("{path}.length_mm"), l, "an aperture length") * MM,
+                None => {
+                    c.fail_here(path, "rectangular apertures need length_mm (the long side)");
+                    width
+                }
+            };
+            if length < width {
+                c.fail(&format!("{path}.length_mm"), length / MM, format!("expected the long side, at least width_mm = {}", width / MM));
+            }
+            match a.orientation {
+                Some(ApertureOrientation::AlongFlow) => (length, width),
+                Some(ApertureOrientation::AcrossFlow) => (width, length),
+                None => {
+                    c.fail_here(path, "rectangular apertures need orientation: along_flow or across_flow");
+                    (length, width)
+                }
+            }
+        }
+    };
+    let placeholder = ApertureLattice::from_count(a.shape, (0.0, 0.0), (1.0, 1.0), (1, 1), None)
+        .expect("a point opening fits a unit panel");
+    if !(opening.0.is_finite() && opening.1.is_finite() && panel.0.is_finite() && panel.1.is_finite()) {
+        return placeholder;
+    }
+    let layout_path = format!("{path}.layout");
+    let result = match &a.layout {
+        RawLayout::Count(n) => {
+            let mut ok = true;
+            for (key, count) in [("along", n.along), ("across", n.across)] {
+                if count == 0 || count > 100_000 {
+                    c.fail(&format!("{layout_path}.count.{key}"), count, "expected 1 to 100000 apertures");
+                    ok = false;
+                }
+            }
+            let margin = n.margin_mm.map(|m| c.non_negative(&format!("{layout_path}.count.margin_mm"), m, "a margin") * MM);
+            if !ok || margin.is_some_and(f64::is_nan) {
+                return placeholder;
+            }
+            ApertureLattice::from_count(a.shape, opening, panel, (n.along, n.across), margin)
+        }
+        RawLayout::Pitch(p) => {
+            let along = c.positive(&format!("{layout_path}.pitch.along_mm"), p.along_mm, "a pitch") * MM;
+            let across = c.positive(&format!("{layout_path}.pitch.across_mm"), p.across_mm, "a pitch") * MM;
+            let margin = p.margin_mm.map(|m| c.non_negative(&format!("{layout_path}.pitch.margin_mm"), m, "a margin") * MM).unwrap_or(0.0);
+            if along.is_nan() || across.is_nan() || margin.is_nan() {
+                return placeholder;
+            }
+            ApertureLattice::from_pitch(a.shape, opening, panel, (along, across), margin)
+        }
+    };
+    match result {
+        Ok(lattice) => lattice,
+        Err(LatticeProblem::DoesNotFit { direction }) => {
+            let (size, panel_size) = if direction == "along" { (opening.0, panel.0) } else { (opening.1, panel.1) };
+            c.fail(
+                path,
+                format!("{} mm {direction} the flow", size / MM),
+                format!("the apertures do not fit in the {} mm panel (with its margins)", panel_size / MM),
+            );
+            placeholder
+        }
+        Err(LatticeProblem::Overlapping { direction, pitch_m, opening_m }) => {
+            c.fail(
+                &layout_path,
+                format!("pitch {:.3} mm {direction} the flow", pitch_m / MM),
+                format!("neighbouring apertures touch or overlap: expected a pitch larger than the {} mm opening", opening_m / MM),
+            );
+            placeholder
+        }
+    }
+}
+
+fn resolve_vibration(c: &mut Checker, v: &RawVibration, deck: Option<&Deck>) -> Vibration {
+    let amplitude = c.non_negative("vibration.amplitude_mm", v.amplitude_mm, "an amplitude") * MM;
+    let frequency = c.positive("vibration.frequency_hz", v.frequency_hz, "a frequency");
+    let angle = c.in_range("vibration.angle_deg", v.angle_deg, 0.0, 180.0, "a stroke angle in degrees").to_radians();
+    let phase = c.finite("vibration.phase_deg", v.phase_deg.unwrap_or(0.0)).to_radians();
+    let _ = deck;
+    Vibration {
+        amplitude_m: amplitude,
+        frequency_hz: frequency,
+        angle_rad: angle,
+        phase_rad: phase,
+        direction_world: [angle.cos(), 0.0, angle.sin()],
+    }
+}
+
+fn resolve_feed(
+    c: &mut Checker,
+    f: &RawFeed,
+    names: &[String],
+    materials: &[Material],
+    deck: Option<&Deck>,
+    duration_s: f64,
+) -> Feed {
+    let material = c.material("feed.material", &f.material, names);
+    let density = materials.get(material).and_then(|m| m.density_kg_m3).unwrap_or(f64::NAN);
+    let rate = c.positive("feed.mass_rate_t_h", f.mass_rate_t_h, "a feed rate") * 1000.0 / 3600.0;
+    if f.classes.is_empty() {
+        c.fail_here("feed.classes", "expected at least one size class");
+    }
+    let mut total_percent = 0.0;
+    let mut sizes_seen: Vec<f64> = Vec::new();
+    let classes: Vec<SizeClass> = f
+        .classes
+        .iter()
+        .enumerate()
+        .map(|(i, class)| {
+            let path = format!("feed.classes[{i}]");
+            let size = c.positive(&format!("{path}.size_mm"), class.size_mm, "a particle size") * MM;
+            if sizes_seen.contains(&size) {
+                c.fail(&format!("{path}.size_mm"), class.size_mm, "this size class is given twice");
+            }
+            sizes_seen.push(size);
+            let percent = c.in_range(&format!("{path}.mass_percent"), class.mass_percent, 0.0, 100.0, "a mass percentage");
+            total_percent += percent;
+            let radius = 0.5 * size;
+            let particle_mass = density * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3);
+            SizeClass {
+                size_m: size,
+                mass_fraction: percent / 100.0,
+                shape: class.shape,
+                radius_m: radius,
+                particle_mass_kg: particle_mass,
+                particles_per_s: rate * percent / 100.0 / particle_mass,
+            }
+        })
+        .collect();
+    if total_percent.is_finite() && (total_percent - 100.0).abs() > MASS_PERCENT_TOLERANCE && !f.classes.is_empty() {
+        c.fail(
+            "feed.classes",
+            format!("{total_percent} % in all"),
+            format!("expected mass_percent summing to 100 (within {MASS_PERCENT_TOLERANCE})"),
+        );
+    }
+
+    let x = c.interval("feed.box.x_mm", f.feed_box.x_mm, "mm along the flow");
+    let y = c.interval("feed.box.y_mm", f.feed_box.y_mm, "mm across the deck");
+    let z = c.interval("feed.box.z_mm", f.feed_box.z_mm, "mm above the deck");
+    let box_min = [x[0] * MM, y[0] * MM, z[0] * MM];
+    let box_max = [x[1] * MM, y[1] * MM, z[1] * MM];
+    let largest = classes.iter().map(|k| k.size_m).fold(0.0, f64::max);
+    if let Some(deck) = deck {
+        let (length, width) = (deck.length_m(), deck.width_m());
+        if box_min[0] < 0.0 || box_max[0] > length {
+            c.fail("feed.box.x_mm", format!("{x:?}"), format!("expected the feed box over the deck, within [0, {}] mm", length / MM));
+        }
+        if box_min[1] < 0.0 || box_max[1] > width {
+            c.fail("feed.box.y_mm", format!("{y:?}"), format!("expected the feed box within the deck width [0, {}] mm", width / MM));
+        }
+        if box_min[2] < 0.5 * largest {
+            c.fail(
+                "feed.box.z_mm",
+                format!("{z:?}"),
+                format!("expected the box to start at least half the largest size ({} mm) above the deck", 0.5 * largest / MM),
+            );
+        }
+        let room = [box_max[0] - box_min[0], box_max[1] - box_min[1], box_max[2] - box_min[2]];
+        if room.iter().any(|r| *r < largest) && c.problems.is_empty() {
+            c.fail(
+                "feed.box",
+                format!("{} x {} x {} mm", room[0] / MM, room[1] / MM, room[2] / MM),
+                format!("expected every side at least the largest particle size ({} mm)", largest / MM),
+            );
+        }
+    }
+    let initial_velocity = c.vector("feed.initial_velocity_m_s", f.initial_velocity_m_s);
+    let stop_s = match f.stop_s {
+        Some(s) => c.non_negative("feed.stop_s", s, "a stop time"),
+        None => duration_s,
+    };
+    Feed {
+        material,
+        mass_rate_kg_s: rate,
+        classes,
+        box_min_m: box_min,
+        box_max_m: box_max,
+        initial_velocity_m_s: initial_velocity,
+        stop_s,
+    }
+}
+
+fn resolve_motion(c: &mut Checker, path: &str, m: Option<&RawMotion>) -> Motion {
+    match m {
+        None => Motion::Static,
+        Some(RawMotion::Sinusoidal(s)) => {
+            let p = format!("{path}.motion.sinusoidal");
+            Motion::Sinusoidal {
+                amplitude_m: c.non_negative(&format!("{p}.amplitude_mm"), s.amplitude_mm, "an amplitude") * MM,
+                frequency_hz: c.positive(&format!("{p}.frequency_hz"), s.frequency_hz, "a frequency"),
+                unit_direction: c.unit_vector(&format!("{p}.direction"), s.direction),
+                phase_rad: c.finite(&format!("{p}.phase_deg"), s.phase_deg.unwrap_or(0.0)).to_radians(),
+            }
+        }
+    }
+}
+
+fn resolve_wall(c: &mut Checker, path: &str, w: &RawWall, names: &[String]) -> Wall {
+    match w {
+        RawWall::Plane(p) => {
+            let base = format!("{path}.plane");
+            Wall::Plane {
+                material: c.material(&format!("{base}.material"), &p.material, names),
+                point_m: c.vector(&format!("{base}.point_m"), p.point_m),
+                unit_normal: c.unit_vector(&format!("{base}.normal"), p.normal),
+                motion: resolve_motion(c, &base, p.motion.as_ref()),
+            }
+        }
+        RawWall::Box(b) => {
+            let base = format!("{path}.box");
+            let min = c.vector(&format!("{base}.min_m"), b.min_m);
+            let max = c.vector(&format!("{base}.max_m"), b.max_m);
+            if (0..3).any(|k| !(min[k] < max[k])) {
+                c.fail(&format!("{base}.max_m"), format!("{max:?}"), format!("expected every coordinate above min_m = {min:?}"));
+            }
+            Wall::Box {
+                material: c.material(&format!("{base}.material"), &b.material, names),
+                min_m: min,
+                max_m: max,
+                motion: resolve_motion(c, &base, b.motion.as_ref()),
+            }
+        }
+    }
+}
+
+fn resolve_outputs(c: &mut Checker, o: &RawOutputs, dt_s: f64) -> Outputs {
+    let interval = |c: &mut Checker, path: &str, value: f64| {
+        let v = c.positive(path, value, "an interval");
+        if v.is_finite() && dt_s.is_finite() && v < dt_s {
+            c.fail(path, value, format!("expected an interval of at least one time step ({dt_s} s)"));
+        }
+        v
+    };
+    let states = o.states.as_ref().map(|s| {
+        let interval_s = interval(c, "outputs.states.interval_s", s.interval_s);
+        let mut columns = s.columns.clone().unwrap_or_else(|| vec![StateColumn::Velocity]);
+        columns.sort();
+        columns.dedup();
+        StatesOutput { interval_s, columns }
+    });
+    let diagnostics = o
+        .diagnostics
+        .as_ref()
+        .map(|d| DiagnosticsOutput { interval_s: interval(c, "outputs.diagnostics.interval_s", d.interval_s) });
+    let part_mib = o.part_size_mib.unwrap_or(DEFAULT_PART_SIZE_MIB);
+    let part_mib = c.in_range("outputs.part_size_mib", part_mib, 0.01, 65536.0, "a part file size in MiB");
+    Outputs {
+        events: o.events.unwrap_or(true),
+        states,
+        diagnostics,
+        part_size_bytes: (part_mib * 1024.0 * 1024.0) as u64,
+    }
+}
+
+fn initial_particles(file: std::path::PathBuf, material: MaterialId, data: ParticleTable) -> InitialParticles {
+    let min_radius_m = data.radius_m.iter().copied().fold(f64::INFINITY, f64::min);
+    let max_radius_m = data.radius_m.iter().copied().fold(0.0, f64::max);
+    InitialParticles { file, material, count: data.radius_m.len(), min_radius_m, max_radius_m, data }
+}
