@@ -352,12 +352,8 @@ impl World {
             .for_each(|(c, (pos, vel, om, sc))| {
                 let s = c * PCHUNK;
                 let e = s + pos.len();
-                sc.max_d2 = if valid {
-                    velocity_verlet::initial_integrate(dt, pos, vel, om, &force[s..e], &torque[s..e], &inv_mass[s..e], &inv_inertia[s..e], &x_build[s..e])
-                } else {
-                    velocity_verlet::initial_integrate(dt, pos, vel, om, &force[s..e], &torque[s..e], &inv_mass[s..e], &inv_inertia[s..e], pos_copy_dummy(e - s));
-                    0.0
-                };
+                let xb = if valid { Some(&x_build[s..e]) } else { None };
+                sc.max_d2 = velocity_verlet::initial_integrate(dt, pos, vel, om, &force[s..e], &torque[s..e], &inv_mass[s..e], &inv_inertia[s..e], xb);
             });
         self.scratch[..nchunks].iter().fold(0.0f64, |m, s| m.max(s.max_d2))
     }
@@ -375,6 +371,9 @@ impl World {
         let nb = &mut self.nb;
         nb.grid.bin(&self.particles.position, &self.particles.radius, self.cfg.skin, &per, &mut nb.perm);
         let identity = nb.perm.iter().enumerate().all(|(k, &p)| k as u32 == p);
+        if self.cfg.sort_particles {
+            nb.grid.apply_sort();
+        }
         if self.cfg.sort_particles && !identity {
             self.particles.permute(&nb.perm);
             nb.inv.resize(n, 0);
@@ -389,9 +388,6 @@ impl World {
                 w.particle = nb.inv[w.particle as usize];
             }
             self.wall_hist.sort_unstable_by_key(|w| (w.particle, w.wall, w.feature));
-        } else if !identity {
-            // Keep the caller's order: re-bin in place (cells then hold unsorted indices).
-            nb.grid.bin_unsorted(&self.particles.position, &self.particles.radius, self.cfg.skin, &per, &mut nb.perm);
         }
         let p = &self.particles;
         let inp = BuildInput {
@@ -672,8 +668,4 @@ fn pair_eval<const F: bool, const R: u8, const C: bool>(
         shear,
         roll,
     ))
-}
-
-fn pos_copy_dummy(_n: usize) -> &'static [DVec3] {
-    unreachable!("initial_integrate is only called with a valid list")
 }

@@ -17,7 +17,7 @@
 use glam::DVec3;
 
 /// First half kick and drift of a range of particles. Returns the largest squared
-/// displacement since `x_build` (the positions at the last neighbour build).
+/// displacement since `x_build` (the positions at the last neighbour build; 0 without).
 #[inline]
 #[allow(clippy::too_many_arguments)]
 pub fn initial_integrate(
@@ -29,17 +29,20 @@ pub fn initial_integrate(
     torque: &[DVec3],
     inv_mass: &[f64],
     inv_inertia: &[f64],
-    x_build: &[DVec3],
+    x_build: Option<&[DVec3]>,
 ) -> f64 {
     let half = 0.5 * dt;
     let mut max_d2 = 0.0f64;
     for i in 0..pos.len() {
         let v = vel[i] + force[i] * (half * inv_mass[i]);
         vel[i] = v;
-        let x = pos[i] + v * dt;
-        pos[i] = x;
+        pos[i] += v * dt;
         omega[i] += torque[i] * (half * inv_inertia[i]);
-        max_d2 = max_d2.max((x - x_build[i]).length_squared());
+    }
+    if let Some(xb) = x_build {
+        for i in 0..pos.len() {
+            max_d2 = max_d2.max((pos[i] - xb[i]).length_squared());
+        }
     }
     max_d2
 }

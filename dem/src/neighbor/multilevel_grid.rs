@@ -47,8 +47,10 @@ pub struct GridLevel {
 pub struct MultiLevelGrid {
     /// Levels, finest first.
     pub levels: Vec<GridLevel>,
-    /// Level of each particle, by sorted index.
+    /// Level of each particle, by particle index.
     pub level_of: Vec<u8>,
+    /// Particle index of each cell slot (identity once the particles are sorted).
+    pub order: Vec<u32>,
     cell_of: Vec<u32>,
     level_tmp: Vec<u8>,
 }
@@ -158,10 +160,22 @@ impl MultiLevelGrid {
             first += count as u32;
         }
         self.level_of.clear();
-        self.level_of.extend(perm.iter().map(|&i| self.level_tmp[i as usize]));
+        self.level_of.extend_from_slice(&self.level_tmp);
+        self.order.clear();
+        self.order.extend_from_slice(perm);
     }
 
-    /// Visit the candidates of sorted particle `p` (position `x`, radius `r`): calls
+    /// The caller has reordered the particles by the permutation of the last [`Self::bin`]:
+    /// cell slots are now particle indices.
+    pub fn apply_sort(&mut self) {
+        self.level_of.clear();
+        self.level_of.extend(self.order.iter().map(|&i| self.level_tmp[i as usize]));
+        for (k, o) in self.order.iter_mut().enumerate() {
+            *o = k as u32;
+        }
+    }
+
+    /// Visit the candidates of particle `p` (position `x`, radius `r`): calls
     /// `f(q, shift_code)` for each particle `q` of the same level with `q > p` and every
     /// particle of a coarser level in the cells covering `x ± (r + R_max + skin)`.
     /// `shift_code` follows [`Periodicity::shift_table`] for `d = x_p − x_q + shift`.
@@ -197,9 +211,11 @@ impl MultiLevelGrid {
                         let code = ((1 - sx) + 3 * (1 - sy)) as u8;
                         let c = ((cz * g.n[1] + cy) * g.n[0] + cx) as usize;
                         let (s, t) = (g.cell_start[c] as usize, g.cell_start[c + 1] as usize);
-                        let s = if same { s.max(p + 1) } else { s };
-                        for q in s..t {
-                            f(q, code);
+                        for &q in &self.order[s..t] {
+                            let q = q as usize;
+                            if !same || q > p {
+                                f(q, code);
+                            }
                         }
                     }
                 }

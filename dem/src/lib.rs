@@ -1,0 +1,30 @@
+//! `dem`: the discrete element core of screenflow.
+//!
+//! Promises:
+//! * The contact law is LIGGGHTS' `pair gran model hertz tangential history
+//!   rolling_friction cdt|epsd2` (shared/reference/validation.md §1), integrated by velocity
+//!   Verlet in the LIGGGHTS order (damping and shear increments on half-step velocities).
+//! * The same input gives bit-identical results on any number of rayon threads.
+//! * Stepping never fails; [`World::check`] is the guard; only loaders return errors.
+//!
+//! Modules are the stages of a step: [`particle`] (storage, loading), [`neighbor`]
+//! (multi-level grid, pair list, histories), [`contact`] (material mixing and the contact
+//! models, one file each), [`wall`] (geometry and prescribed motion), [`integrate`]
+//! (velocity Verlet), [`world`] (the step), [`guard`].
+
+pub mod contact;
+pub mod guard;
+pub mod integrate;
+pub mod neighbor;
+pub mod particle;
+pub mod wall;
+pub mod world;
+
+pub use contact::{ContactModel, Interaction, Material, MaterialTable, RollingModel};
+pub use glam::DVec3;
+pub use guard::{GuardCause, GuardLimits, GuardViolation};
+pub use neighbor::Periodicity;
+pub use particle::csv::{load_particles_csv, CsvError};
+pub use particle::{ParticleId, ParticleInit, ParticleSet};
+pub use wall::{AaBox, Motion, Plane, Wall, WallContact, WallGeometry, WallShape};
+pub use world::{ContactStats, World, WorldConfig, WallState};
