@@ -26,6 +26,7 @@ pub const NOMINAL_TRANSPORT_SPEED_M_S: f64 = 0.3;
 #[derive(Debug, Clone, Serialize)]
 pub struct Report {
     pub scene: String,
+    pub scene_file: std::path::PathBuf,
     pub dt_s: f64,
     pub steps: u64,
     pub duration_s: f64,
@@ -170,6 +171,7 @@ pub fn report(scene: &Scene) -> Report {
 
     Report {
         scene: scene.name.clone(),
+        scene_file: scene.source_file.clone(),
         dt_s: scene.dt_s,
         steps: scene.steps,
         duration_s: scene.duration_s,
@@ -200,9 +202,10 @@ pub fn require_stable(report: &Report) -> Result<(), Error> {
         return Ok(());
     }
     Err(Error::Refused(format!(
-        "time.dt_s = {:e} s is not stable for scene '{}': it is {:.1} % of the smallest Rayleigh time \
+        "{}: time.dt_s = {:e} s is not stable for scene '{}': it is {:.1} % of the smallest Rayleigh time \
          ({:.2} us, limit {:.0} %) and gives {:.1} steps per contact (at {:.2} m/s, limit {}); \
          a dt_s of at most {:.3e} s would be accepted",
+        report.scene_file.display(),
         report.dt_s,
         report.scene,
         100.0 * report.dt_fraction_of_rayleigh,

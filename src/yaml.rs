@@ -41,7 +41,8 @@ pub fn parse<T: DeserializeOwned>(file: &Path, text: &str) -> Result<T, InputErr
     });
     result.map_err(|err| {
         let location = err.location().map(|l| (l.line(), l.column())).filter(|l| l.0 > 0);
-        let path = if yaml_path == "." { String::new() } else { yaml_path };
+        // serde_path_to_error writes `?` for a segment it could not name (a syntax error).
+        let path = yaml_path.split('.').take_while(|s| *s != "?" && !s.is_empty()).collect::<Vec<_>>().join(".");
         InputError::new(file, path, saphyr_message(&err)).at(location)
     })
 }
@@ -71,7 +72,10 @@ impl LocationIndex {
         if text.len() > MAX_INPUT_BYTES {
             return index;
         }
-        if let Ok(root) = serde_saphyr::from_str::<Spanned<Node>>(text) {
+        // Non-finite numbers must reach the index too: the validator reports them by path.
+        let mut options = serde_saphyr::Options::default();
+        options.non_finite_float_policy = serde_saphyr::options::NonFiniteFloatPolicy::PassThrough;
+        if let Ok(root) = serde_saphyr::from_str_with_options::<Spanned<Node>>(text, options) {
             index.insert(String::new(), &root);
         }
         index

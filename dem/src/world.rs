@@ -194,6 +194,20 @@ impl World {
     pub fn listed_pairs(&self) -> usize {
         self.nb.list.pairs.len()
     }
+    /// Tangential history of the listed pair of particles `id_a`, `id_b` (in the orientation
+    /// smaller id first), if listed. Linear scan: for tests and diagnostics.
+    pub fn pair_history(&self, id_a: u64, id_b: u64) -> Option<(DVec3, DVec3)> {
+        let (lo, hi, sign) = if id_a < id_b { (id_a, id_b, 1.0) } else { (id_b, id_a, -1.0) };
+        let ids = &self.particles.id;
+        if self.nb.valid {
+            self.nb.list.pairs.iter().position(|p| ids[p.a as usize] == lo && ids[p.b as usize] == hi)
+                .map(|k| (self.nb.list.shear[k] * sign, self.nb.list.roll[k] * sign))
+        } else {
+            self.nb.carried.iter().find(|c| ids[c.a as usize] == lo && ids[c.b as usize] == hi)
+                .map(|c| (c.shear * sign, c.roll * sign))
+        }
+    }
+
     /// Current particle–wall contact states (sorted by particle, wall, feature).
     pub fn wall_contacts(&self) -> &[WallState] {
         &self.wall_hist
@@ -346,15 +360,23 @@ impl World {
         let (force, torque, inv_mass, inv_inertia) = (&p.force, &p.torque, &p.inv_mass, &p.inv_inertia);
         let x_build = &self.nb.x_build;
         let valid = self.nb.valid && x_build.len() == p.position.len();
-        (p.position.par_chunks_mut(PCHUNK), p.velocity.par_chunks_mut(PCHUNK), p.omega.par_chunks_mut(PCHUNK), self.scratch[..nchunks].par_iter_mut())
-            .into_par_iter()
-            .enumerate()
-            .for_each(|(c, (pos, vel, om, sc))| {
-                let s = c * PCHUNK;
-                let e = s + pos.len();
-                let xb = if valid { Some(&x_build[s..e]) } else { None };
-                sc.max_d2 = velocity_verlet::initial_integrate(dt, pos, vel, om, &force[s..e], &torque[s..e], &inv_mass[s..e], &inv_inertia[s..e], xb);
-            });
+        let body = |c: usize, pos: &mut [DVec3], vel: &mut [DVec3], om: &mut [DVec3], sc: &mut ChunkScratch| {
+            let s = c * PCHUNK;
+            let e = s + pos.len();
+            let xb = if valid { Some(&x_build[s..e]) } else { None };
+            sc.max_d2 = velocity_verlet::initial_integrate(dt, pos, vel, om, &force[s..e], &torque[s..e], &inv_mass[s..e], &inv_inertia[s..e], xb);
+        };
+        if rayon::current_num_threads() > 1 && nchunks > 1 {
+            (p.position.par_chunks_mut(PCHUNK), p.velocity.par_chunks_mut(PCHUNK), p.omega.par_chunks_mut(PCHUNK), self.scratch[..nchunks].par_iter_mut())
+                .into_par_iter()
+                .enumerate()
+                .for_each(|(c, (pos, vel, om, sc))| body(c, pos, vel, om, sc));
+        } else {
+            let it = p.position.chunks_mut(PCHUNK).zip(p.velocity.chunks_mut(PCHUNK)).zip(p.omega.chunks_mut(PCHUNK)).zip(self.scratch[..nchunks].iter_mut());
+            for (c, (((pos, vel), om), sc)) in it.enumerate() {
+                body(c, pos, vel, om, sc);
+            }
+        }
         self.scratch[..nchunks].iter().fold(0.0f64, |m, s| m.max(s.max_d2))
     }
 
@@ -431,7 +453,11 @@ impl World {
             w.set_time(t);
         }
         let saved = if update { None } else { Some((self.nb.list.shear.clone(), self.nb.list.roll.clone())) };
-        let par = rayon::current_num_threads() > 1;
+        let threads = rayon::current_num_threads();
+        // Path choice by size and thread count only: both paths add the same terms in the
+        // same order, so the results are bit-identical whichever is taken.
+        let par = threads > 1 && self.nb.list.pairs.len() > KCHUNK;
+        let par_particles = threads > 1 && self.particles.len() > PCHUNK;
         let dt = self.cfg.dt;
         let coeffs = self.materials.coeffs();
         let shifts = &self.shifts;
@@ -479,10 +505,7 @@ impl World {
         let list = &self.nb.list;
         let materials = &self.materials;
         let gravity = self.cfg.gravity;
-        (p.force.par_chunks_mut(PCHUNK), p.torque.par_chunks_mut(PCHUNK), p.velocity.par_chunks_mut(PCHUNK), p.omega.par_chunks_mut(PCHUNK), self.scratch[..nchunks].par_iter_mut())
-            .into_par_iter()
-            .enumerate()
-            .for_each(|(c, (force, torque, vel, om, sc))| {
+        let body = |c: usize, force: &mut [DVec3], torque: &mut [DVec3], vel: &mut [DVec3], om: &mut [DVec3], sc: &mut ChunkScratch| {
                 let base = c * PCHUNK;
                 sc.new_hist.clear();
                 let mut cur = old_hist.partition_point(|h| (h.particle as usize) < base);
@@ -538,7 +561,18 @@ impl World {
                         velocity_verlet::final_integrate(dt, &mut vel[l], &mut om[l], f, tq, inv_mass[i], inv_inertia[i]);
                     }
                 }
-            });
+            };
+        if par_particles {
+            (p.force.par_chunks_mut(PCHUNK), p.torque.par_chunks_mut(PCHUNK), p.velocity.par_chunks_mut(PCHUNK), p.omega.par_chunks_mut(PCHUNK), self.scratch[..nchunks].par_iter_mut())
+                .into_par_iter()
+                .enumerate()
+                .for_each(|(c, (f, t, v, o, s))| body(c, f, t, v, o, s));
+        } else {
+            let it = p.force.chunks_mut(PCHUNK).zip(p.torque.chunks_mut(PCHUNK)).zip(p.velocity.chunks_mut(PCHUNK)).zip(p.omega.chunks_mut(PCHUNK)).zip(self.scratch[..nchunks].iter_mut());
+            for (c, ((((f, t), v), o), s)) in it.enumerate() {
+                body(c, f, t, v, o, s);
+            }
+        }
         if update {
             self.wall_hist.clear();
             for sc in &self.scratch[..nchunks] {

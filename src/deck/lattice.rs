@@ -160,13 +160,13 @@ impl Axis {
     }
 
     fn check(self, opening: f64, panel: f64, margin: f64, direction: &'static str) -> Result<Axis, LatticeProblem> {
+        if self.count > 1 && self.pitch <= opening * (1.0 + FIT_SLACK) {
+            return Err(LatticeProblem::Overlapping { direction, pitch_m: self.pitch, opening_m: opening });
+        }
         let low_edge = self.first - 0.5 * opening;
         let high_edge = self.first + f64::from(self.count - 1) * self.pitch + 0.5 * opening;
         if low_edge < margin - FIT_SLACK * panel || high_edge > panel - margin + FIT_SLACK * panel {
             return Err(LatticeProblem::DoesNotFit { direction });
-        }
-        if self.count > 1 && self.pitch <= opening * (1.0 + FIT_SLACK) {
-            return Err(LatticeProblem::Overlapping { direction, pitch_m: self.pitch, opening_m: opening });
         }
         if low_edge < 0.0 || high_edge > panel {
             return Err(LatticeProblem::DoesNotFit { direction });

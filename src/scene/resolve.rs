@@ -199,7 +199,8 @@ pub fn resolve(raw: &RawScene, file: &Path, index: &LocationIndex) -> Result<Sce
         let a = c.material(&format!("{path}.between[0]"), &raw_pair.between[0], &names);
         let b = c.material(&format!("{path}.between[1]"), &raw_pair.between[1], &names);
         let key = (a.min(b), a.max(b));
-        if !seen_pairs.insert(key) {
+        let known = names.contains(&raw_pair.between[0]) && names.contains(&raw_pair.between[1]);
+        if known && !seen_pairs.insert(key) {
             c.fail(
                 &format!("{path}.between"),
                 format!("[{}, {}]", raw_pair.between[0], raw_pair.between[1]),
@@ -570,7 +571,8 @@ fn resolve_feed(
     let box_min = [x[0] * MM, y[0] * MM, z[0] * MM];
     let box_max = [x[1] * MM, y[1] * MM, z[1] * MM];
     let largest = classes.iter().map(|k| k.size_m).fold(0.0, f64::max);
-    if let Some(deck) = deck {
+    // (a deck with no panels is reported on its own; its zero size would only repeat it here)
+    if let Some(deck) = deck.filter(|d| d.length_m() > 0.0 && d.width_m() > 0.0) {
         let (length, width) = (deck.length_m(), deck.width_m());
         if box_min[0] < 0.0 || box_max[0] > length {
             c.fail("feed.box.x_mm", format!("{x:?}"), format!("expected the feed box over the deck, within [0, {}] mm", length / MM));

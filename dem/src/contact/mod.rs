@@ -16,6 +16,7 @@ pub mod material;
 pub mod mindlin_history;
 pub mod rolling_cdt;
 pub mod rolling_epsd2;
+pub mod timestep;
 
 use glam::DVec3;
 
