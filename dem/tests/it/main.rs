@@ -1,0 +1,11 @@
+//! Physics and promise tests of the `dem` core (one test binary, modules by topic).
+//! Expected numbers come from the closed forms and tables of
+//! shared/reference/validation.md; each tolerance is justified where it is asserted.
+
+mod common;
+mod determinism;
+mod friction;
+mod impact;
+mod neighbor;
+mod resting;
+mod wall;

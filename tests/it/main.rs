@@ -1,0 +1,9 @@
+//! All integration tests in one binary (one link of the heavy dependencies).
+
+mod check_report;
+mod common;
+mod fixtures;
+mod fuzz_scenes;
+mod interop;
+mod schemas;
+mod writer;

@@ -1,0 +1,49 @@
+//! The checked-in schemas are what the code generates, and `screenflow schema` prints them.
+
+use screenflow::output::columns::{self, Table};
+
+use crate::common::{repo, screenflow, stdout};
+
+fn checked_in(name: &str) -> String {
+    std::fs::read_to_string(repo().join("schemas").join(name)).unwrap_or_else(|e| panic!("schemas/{name}: {e}"))
+}
+
+/// If this fails, regenerate with `cargo run -- schema scene > schemas/scene.schema.json`
+/// (and the same for events, states, diagnostics), and review the diff: it is a contract.
+#[test]
+fn checked_in_schemas_match_the_code() {
+    assert_eq!(checked_in("scene.schema.json"), screenflow::scene::json_schema(), "scene schema drifted");
+    for table in [Table::Events, Table::States, Table::Diagnostics] {
+        let file = format!("{}.schema.json", table.name());
+        assert_eq!(checked_in(&file), columns::schema_document(table), "{file} drifted");
+    }
+}
+
+#[test]
+fn schema_command_prints_the_checked_in_files() {
+    for which in ["scene", "events", "states", "diagnostics"] {
+        let out = screenflow(&["schema", which]);
+        assert_eq!(out.status.code(), Some(0));
+        assert_eq!(stdout(&out), checked_in(&format!("{which}.schema.json")), "{which}");
+    }
+}
+
+/// The contract's required event columns, with their types.
+#[test]
+fn events_schema_has_the_contract_columns() {
+    let schema = columns::arrow_schema(&columns::events());
+    for (name, ty) in [
+        ("time_s", "Float64"),
+        ("event", "Dictionary(Int32, Utf8)"),
+        ("particle_id", "UInt64"),
+        ("size_class", "UInt16"),
+        ("size_mm", "Float64"),
+        ("mass_kg", "Float64"),
+        ("x_m", "Float64"),
+        ("y_m", "Float64"),
+        ("z_m", "Float64"),
+    ] {
+        let field = schema.field_with_name(name).unwrap_or_else(|_| panic!("missing {name}"));
+        assert_eq!(field.data_type().to_string(), ty, "{name}");
+    }
+}
