@@ -208,6 +208,12 @@ impl World {
         }
     }
 
+    /// Ids of the listed pairs (smaller id first), in list order.
+    pub fn listed_pair_ids(&self) -> Vec<(u64, u64)> {
+        let ids = &self.particles.id;
+        self.nb.list.pairs.iter().map(|p| (ids[p.a as usize], ids[p.b as usize])).collect()
+    }
+
     /// Current particle–wall contact states (sorted by particle, wall, feature).
     pub fn wall_contacts(&self) -> &[WallState] {
         &self.wall_hist

@@ -5,5 +5,6 @@ mod common;
 mod fixtures;
 mod fuzz_scenes;
 mod interop;
+mod run_dir;
 mod schemas;
 mod writer;
