@@ -250,17 +250,14 @@ fn impact_speed(scene: &Scene, g: f64) -> (f64, &'static str) {
 }
 
 fn shortest_contact(scene: &Scene, kinds: &[ParticleKind], speed: f64) -> ContactReport {
-    let wall_materials: Vec<MaterialId> = scene
-        .deck
-        .iter()
-        .map(|d| d.material)
-        .chain(scene.walls.iter().map(|w| w.material()))
-        .collect();
+    let wall_materials: Vec<MaterialId> =
+        scene.deck.iter().map(|d| d.material).chain(scene.walls.iter().map(|w| w.material())).collect();
     let pair_of = |a: MaterialId, b: MaterialId| {
         let key = [a.min(b), a.max(b)];
         scene.interactions.iter().find(|i| i.materials == key)
     };
-    let mut best = ContactReport { kind: "none", radius_m: 0.0, duration_s: f64::INFINITY, max_overlap_fraction_of_radius: 0.0 };
+    let mut best =
+        ContactReport { kind: "none", radius_m: 0.0, duration_s: f64::INFINITY, max_overlap_fraction_of_radius: 0.0 };
     for k in kinds {
         let density = scene.materials[k.material].density_kg_m3.unwrap_or(f64::NAN);
         let mass = density * 4.0 / 3.0 * PI * k.radius_m.powi(3);
@@ -294,7 +291,11 @@ pub fn render_text(r: &Report) -> String {
     let _ = writeln!(s, "scene {}: {} steps of {:e} s ({} s simulated)", r.scene, r.steps, r.dt_s, r.duration_s);
     if !r.classes.is_empty() {
         let _ = writeln!(s, "\nfeed size classes:");
-        let _ = writeln!(s, "  {:>8}  {:>7}  {:>12}  {:>12}  {:>14}", "size mm", "mass %", "mass g", "per second", "Rayleigh us");
+        let _ = writeln!(
+            s,
+            "  {:>8}  {:>7}  {:>12}  {:>12}  {:>14}",
+            "size mm", "mass %", "mass g", "per second", "Rayleigh us"
+        );
         for c in &r.classes {
             let _ = writeln!(
                 s,
@@ -340,7 +341,8 @@ pub fn render_text(r: &Report) -> String {
         r.shortest_contact.radius_m * 1e3,
         100.0 * r.shortest_contact.max_overlap_fraction_of_radius
     );
-    let _ = writeln!(s, "  steps per contact: {:.1} (at least {} required)", r.steps_per_contact, r.min_steps_per_contact);
+    let _ =
+        writeln!(s, "  steps per contact: {:.1} (at least {} required)", r.steps_per_contact, r.min_steps_per_contact);
     let _ = writeln!(
         s,
         "  verdict: {} (largest accepted dt {:.3e} s)",

@@ -7,8 +7,7 @@
 
 /// Rayleigh wave time of a sphere of radius `radius_m`.
 pub fn rayleigh_time_s(radius_m: f64, density_kg_m3: f64, shear_modulus_pa: f64, poisson_ratio: f64) -> f64 {
-    std::f64::consts::PI * radius_m * (density_kg_m3 / shear_modulus_pa).sqrt()
-        / (0.1631 * poisson_ratio + 0.8766)
+    std::f64::consts::PI * radius_m * (density_kg_m3 / shear_modulus_pa).sqrt() / (0.1631 * poisson_ratio + 0.8766)
 }
 
 /// Elastic Hertz impact: maximum overlap, contact duration and peak force.
@@ -21,7 +20,12 @@ pub struct HertzImpact {
 
 /// The elastic Hertz impact of two bodies with effective mass `m*`, radius `R*` and modulus `Y*`
 /// approaching at `speed_m_s`.
-pub fn hertz_impact(effective_mass_kg: f64, effective_radius_m: f64, effective_youngs_pa: f64, speed_m_s: f64) -> HertzImpact {
+pub fn hertz_impact(
+    effective_mass_kg: f64,
+    effective_radius_m: f64,
+    effective_youngs_pa: f64,
+    speed_m_s: f64,
+) -> HertzImpact {
     let (m, r, y, v) = (effective_mass_kg, effective_radius_m, effective_youngs_pa, speed_m_s);
     let max_overlap_m = (15.0 * m * v * v / (16.0 * y * r.sqrt())).powf(0.4);
     let duration_s = 2.868 * (m * m / (r * y * y * v)).powf(0.2);

@@ -89,8 +89,7 @@ impl LocationIndex {
         match &node.value {
             Node::Map(entries) => {
                 for (key, child) in entries {
-                    let child_path =
-                        if path.is_empty() { key.clone() } else { format!("{path}.{key}") };
+                    let child_path = if path.is_empty() { key.clone() } else { format!("{path}.{key}") };
                     self.insert(child_path, child);
                 }
             }

@@ -96,10 +96,7 @@ impl ApertureLattice {
         let last_across = self.first_centre_across_m
             + f64::from(self.count_across - 1) * self.pitch_across_m
             + 0.5 * self.opening_across_m;
-        let mut land = edge_along
-            .min(panel_length_m - last_along)
-            .min(edge_across)
-            .min(panel_width_m - last_across);
+        let mut land = edge_along.min(panel_length_m - last_along).min(edge_across).min(panel_width_m - last_across);
         if self.count_along > 1 {
             land = land.min(self.pitch_along_m - self.opening_along_m);
         }
@@ -183,14 +180,9 @@ mod tests {
     #[test]
     fn open_area_of_the_study_series() {
         for (n, expected_percent) in [(7, 21.78), (6, 16.00), (5, 11.11)] {
-            let lattice = ApertureLattice::from_count(
-                ApertureShape::Square,
-                (0.010, 0.010),
-                (0.150, 0.150),
-                (n, n),
-                None,
-            )
-            .unwrap();
+            let lattice =
+                ApertureLattice::from_count(ApertureShape::Square, (0.010, 0.010), (0.150, 0.150), (n, n), None)
+                    .unwrap();
             let percent = 100.0 * lattice.open_area_m2() / (0.150 * 0.150);
             // the study prints two decimals: 49/225 = 21.777..., 36/225 = 16, 25/225 = 11.111...
             assert!((percent - expected_percent).abs() < 0.005, "{n}x{n}: {percent}");
@@ -201,14 +193,9 @@ mod tests {
     fn pitch_layout_centres_what_fits() {
         // 150 mm panel, 10 mm openings at 30 mm pitch: floor(140/30)+1 = 5 openings spanning
         // 4*30 = 120 mm between centres, so the first centre is at (150-120)/2 = 15 mm.
-        let lattice = ApertureLattice::from_pitch(
-            ApertureShape::Square,
-            (0.010, 0.010),
-            (0.150, 0.150),
-            (0.030, 0.030),
-            0.0,
-        )
-        .unwrap();
+        let lattice =
+            ApertureLattice::from_pitch(ApertureShape::Square, (0.010, 0.010), (0.150, 0.150), (0.030, 0.030), 0.0)
+                .unwrap();
         assert_eq!(lattice.count_along, 5);
         assert!((lattice.first_centre_along_m - 0.015).abs() < 1e-12);
         assert!((lattice.smallest_land_m(0.150, 0.150) - 0.010).abs() < 1e-12);
@@ -216,21 +203,10 @@ mod tests {
 
     #[test]
     fn overlapping_and_oversized_openings_are_refused() {
-        let overlap = ApertureLattice::from_count(
-            ApertureShape::Square,
-            (0.030, 0.030),
-            (0.150, 0.150),
-            (6, 6),
-            None,
-        );
+        let overlap = ApertureLattice::from_count(ApertureShape::Square, (0.030, 0.030), (0.150, 0.150), (6, 6), None);
         assert!(matches!(overlap, Err(LatticeProblem::Overlapping { .. })));
-        let too_big = ApertureLattice::from_pitch(
-            ApertureShape::Square,
-            (0.200, 0.010),
-            (0.150, 0.150),
-            (0.3, 0.03),
-            0.0,
-        );
+        let too_big =
+            ApertureLattice::from_pitch(ApertureShape::Square, (0.200, 0.010), (0.150, 0.150), (0.3, 0.03), 0.0);
         assert!(matches!(too_big, Err(LatticeProblem::DoesNotFit { direction: "along" })));
     }
 }

@@ -78,7 +78,12 @@ const fn col(name: &'static str, kind: Kind, unit: &'static str, meaning: &'stat
 pub fn events() -> Vec<Column> {
     vec![
         col("time_s", Kind::F64, "s", "simulated time of the step in which the event happened"),
-        col("event", Kind::Category, "", "feed, deck_contact (first touch of the deck), pass (through an aperture: undersize), discharge (over the discharge end: oversize), lost (left the domain any other way)"),
+        col(
+            "event",
+            Kind::Category,
+            "",
+            "feed, deck_contact (first touch of the deck), pass (through an aperture: undersize), discharge (over the discharge end: oversize), lost (left the domain any other way)",
+        ),
         col("particle_id", Kind::U64, "", "unique within the run"),
         col("size_class", Kind::U16, "", "index into the scene's feed size classes"),
         col("size_mm", Kind::F64, "mm", "the particle's sieve size"),
@@ -91,7 +96,12 @@ pub fn events() -> Vec<Column> {
         col("vz_m_s", Kind::F64, "m/s", "velocity normal to the deck, deck frame axes"),
         Column {
             nullable: true,
-            ..col("lost_reason", Kind::Category, "", "for lost events: how the particle left (e.g. out_of_domain, side); null otherwise")
+            ..col(
+                "lost_reason",
+                Kind::Category,
+                "",
+                "for lost events: how the particle left (e.g. out_of_domain, side); null otherwise",
+            )
         },
     ]
 }
@@ -105,13 +115,34 @@ pub fn states() -> Vec<Column> {
         col("x_m", Kind::F64, "m", "position, deck frame for screens, world frame otherwise"),
         col("y_m", Kind::F64, "m", "position, deck frame for screens, world frame otherwise"),
         col("z_m", Kind::F64, "m", "position, deck frame for screens, world frame otherwise"),
-        when(col("vx_m_s", Kind::F64, "m/s", "velocity, same axes as the position"), "outputs.states.columns has velocity"),
-        when(col("vy_m_s", Kind::F64, "m/s", "velocity, same axes as the position"), "outputs.states.columns has velocity"),
-        when(col("vz_m_s", Kind::F64, "m/s", "velocity, same axes as the position"), "outputs.states.columns has velocity"),
-        when(col("wx_rad_s", Kind::F64, "rad/s", "angular velocity, same axes as the position"), "outputs.states.columns has angular_velocity"),
-        when(col("wy_rad_s", Kind::F64, "rad/s", "angular velocity, same axes as the position"), "outputs.states.columns has angular_velocity"),
-        when(col("wz_rad_s", Kind::F64, "rad/s", "angular velocity, same axes as the position"), "outputs.states.columns has angular_velocity"),
-        when(col("size_class", Kind::U16, "", "index into the feed size classes (0 for particles from a file)"), "outputs.states.columns has size"),
+        when(
+            col("vx_m_s", Kind::F64, "m/s", "velocity, same axes as the position"),
+            "outputs.states.columns has velocity",
+        ),
+        when(
+            col("vy_m_s", Kind::F64, "m/s", "velocity, same axes as the position"),
+            "outputs.states.columns has velocity",
+        ),
+        when(
+            col("vz_m_s", Kind::F64, "m/s", "velocity, same axes as the position"),
+            "outputs.states.columns has velocity",
+        ),
+        when(
+            col("wx_rad_s", Kind::F64, "rad/s", "angular velocity, same axes as the position"),
+            "outputs.states.columns has angular_velocity",
+        ),
+        when(
+            col("wy_rad_s", Kind::F64, "rad/s", "angular velocity, same axes as the position"),
+            "outputs.states.columns has angular_velocity",
+        ),
+        when(
+            col("wz_rad_s", Kind::F64, "rad/s", "angular velocity, same axes as the position"),
+            "outputs.states.columns has angular_velocity",
+        ),
+        when(
+            col("size_class", Kind::U16, "", "index into the feed size classes (0 for particles from a file)"),
+            "outputs.states.columns has size",
+        ),
         when(col("radius_m", Kind::F64, "m", "particle radius"), "outputs.states.columns has size"),
     ]
 }
@@ -143,7 +174,12 @@ pub fn diagnostics() -> Vec<Column> {
         col("discharged_mass_kg", Kind::F64, "kg", "mass discharged so far"),
         col("lost_mass_kg", Kind::F64, "kg", "mass lost so far"),
         col("on_deck_mass_kg", Kind::F64, "kg", "mass in the domain now (on the deck for screens)"),
-        col("on_deck_mass_by_class_kg", Kind::F64PerClass, "kg", "mass in the domain now per feed size class, in class order"),
+        col(
+            "on_deck_mass_by_class_kg",
+            Kind::F64PerClass,
+            "kg",
+            "mass in the domain now per feed size class, in class order",
+        ),
         col("kinetic_energy_j", Kind::F64, "J", "translational plus rotational kinetic energy of all particles"),
         col("max_overlap_fraction", Kind::F64, "1", "largest contact overlap divided by the smaller radius"),
         col("contacts", Kind::U64, "", "contacts (particle-particle and particle-wall) at the end of the interval"),
@@ -154,10 +190,7 @@ pub fn diagnostics() -> Vec<Column> {
 
 /// Arrow schema of a column list.
 pub fn arrow_schema(columns: &[Column]) -> SchemaRef {
-    let fields: Vec<Field> = columns
-        .iter()
-        .map(|c| Field::new(c.name, c.kind.data_type(), c.nullable))
-        .collect();
+    let fields: Vec<Field> = columns.iter().map(|c| Field::new(c.name, c.kind.data_type(), c.nullable)).collect();
     Arc::new(Schema::new(fields))
 }
 

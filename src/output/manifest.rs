@@ -79,8 +79,10 @@ impl Manifest {
 
     pub fn read(run_dir: &Path) -> Result<Manifest, Error> {
         let path = run_dir.join("manifest.json");
-        let text = std::fs::read_to_string(&path).map_err(|e| Error::io(format!("cannot read {}", path.display()), e))?;
-        serde_json::from_str(&text).map_err(|e| Error::Run(format!("{} is not a screenflow manifest: {e}", path.display())))
+        let text =
+            std::fs::read_to_string(&path).map_err(|e| Error::io(format!("cannot read {}", path.display()), e))?;
+        serde_json::from_str(&text)
+            .map_err(|e| Error::Run(format!("{} is not a screenflow manifest: {e}", path.display())))
     }
 }
 

@@ -161,7 +161,8 @@ impl Worker {
                         .map_err(|e| Error::Run(format!("cannot write {}: {e}", part.temporary.display())))?;
                     self.stats.rows += batch.num_rows() as u64;
                     let size = part.writer.bytes_written() + part.writer.in_progress_size();
-                    if size as u64 >= self.options.part_size_bytes || part.opened.elapsed() >= self.options.max_part_age {
+                    if size as u64 >= self.options.part_size_bytes || part.opened.elapsed() >= self.options.max_part_age
+                    {
                         self.close_part(part)?;
                     } else {
                         open = Some(part);
@@ -195,7 +196,8 @@ impl Worker {
         let name = format!("part-{:05}.parquet", self.stats.parts);
         let temporary = self.dir.join(format!(".{name}.tmp"));
         let final_path = self.dir.join(name);
-        let file = File::create(&temporary).map_err(|e| Error::io(format!("cannot create {}", temporary.display()), e))?;
+        let file =
+            File::create(&temporary).map_err(|e| Error::io(format!("cannot create {}", temporary.display()), e))?;
         let writer = ArrowWriter::try_new(file, self.schema.clone(), Some(self.properties.clone()))
             .map_err(|e| Error::Run(format!("cannot start {}: {e}", temporary.display())))?;
         Ok(OpenPart { writer, temporary, final_path, opened: Instant::now() })
@@ -203,9 +205,8 @@ impl Worker {
 
     fn close_part(&mut self, part: OpenPart) -> Result<(), Error> {
         let OpenPart { writer, temporary, final_path, .. } = part;
-        let file = writer
-            .into_inner()
-            .map_err(|e| Error::Run(format!("cannot finish {}: {e}", temporary.display())))?;
+        let file =
+            writer.into_inner().map_err(|e| Error::Run(format!("cannot finish {}: {e}", temporary.display())))?;
         file.sync_all().map_err(|e| Error::io(format!("cannot sync {}", temporary.display()), e))?;
         let bytes = file.metadata().map(|m| m.len()).unwrap_or(0);
         drop(file);

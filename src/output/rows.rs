@@ -4,7 +4,9 @@ use std::sync::Arc;
 
 use arrow_array::builder::{Float64Builder, ListBuilder};
 use arrow_array::types::Int32Type;
-use arrow_array::{ArrayRef, DictionaryArray, Float64Array, Int32Array, RecordBatch, StringArray, UInt16Array, UInt64Array};
+use arrow_array::{
+    ArrayRef, DictionaryArray, Float64Array, Int32Array, RecordBatch, StringArray, UInt16Array, UInt64Array,
+};
 use arrow_schema::SchemaRef;
 
 /// A chunk of rows of one table; converted to a record batch off the solver thread.
@@ -184,8 +186,11 @@ impl Rows for DiagnosticsRows {
     fn into_batch(self, schema: &SchemaRef) -> RecordBatch {
         let d = &self.0;
         let u64s = |f: fn(&DiagnosticsRow) -> u64| -> ArrayRef { Arc::new(d.iter().map(f).collect::<UInt64Array>()) };
-        let mut per_class = ListBuilder::new(Float64Builder::new())
-            .with_field(Arc::new(arrow_schema::Field::new("item", arrow_schema::DataType::Float64, false)));
+        let mut per_class = ListBuilder::new(Float64Builder::new()).with_field(Arc::new(arrow_schema::Field::new(
+            "item",
+            arrow_schema::DataType::Float64,
+            false,
+        )));
         for row in d {
             per_class.values().append_slice(&row.on_deck_mass_by_class_kg);
             per_class.append(true);

@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use crate::error::{Error, InputError};
 use crate::output::columns::{self, Column, SCHEMA_VERSION, Table};
-use crate::output::manifest::{self, MassBalance, Manifest, Status};
+use crate::output::manifest::{self, Manifest, MassBalance, Status};
 use crate::output::part_writer::{PartOptions, TableWriter};
 use crate::output::rows::{DiagnosticsRows, EventRows, StateRows};
 use crate::scene::Scene;
@@ -68,7 +68,13 @@ impl RunDir {
         let states = match &outputs.states {
             Some(s) => {
                 let (cols, meta) = open(Table::States, columns::states_for(&s.columns))?;
-                Some(TableWriter::spawn(&path.join("states"), &cols, columns::arrow_schema(&cols), meta, options.clone())?)
+                Some(TableWriter::spawn(
+                    &path.join("states"),
+                    &cols,
+                    columns::arrow_schema(&cols),
+                    meta,
+                    options.clone(),
+                )?)
             }
             None => None,
         };

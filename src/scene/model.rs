@@ -108,10 +108,7 @@ impl Deck {
     }
     /// Smallest opening dimension over all panels (the aperture width of the screen), m.
     pub fn smallest_opening_m(&self) -> f64 {
-        self.panels
-            .iter()
-            .map(|p| p.opening_along_m.min(p.opening_across_m))
-            .fold(f64::INFINITY, f64::min)
+        self.panels.iter().map(|p| p.opening_along_m.min(p.opening_across_m)).fold(f64::INFINITY, f64::min)
     }
 }
 
@@ -192,7 +189,12 @@ impl Wall {
 pub enum Motion {
     Static,
     /// x(t) = x0 + A d (sin(w t + phase) - sin(phase)).
-    Sinusoidal { amplitude_m: f64, frequency_hz: f64, unit_direction: [f64; 3], phase_rad: f64 },
+    Sinusoidal {
+        amplitude_m: f64,
+        frequency_hz: f64,
+        unit_direction: [f64; 3],
+        phase_rad: f64,
+    },
 }
 
 impl Motion {

@@ -77,7 +77,11 @@ fn read_csv<R: Read>(reader: BufReader<R>) -> Result<ParticleTable, String> {
         }
         let fields: Vec<&str> = line.split(',').map(str::trim).collect();
         if fields.len() != columns.len() {
-            return Err(format!("line {line_no}: {} fields, expected {} as in the header", fields.len(), columns.len()));
+            return Err(format!(
+                "line {line_no}: {} fields, expected {} as in the header",
+                fields.len(),
+                columns.len()
+            ));
         }
         let number = |col: usize| -> Result<f64, String> {
             fields[col]

@@ -35,9 +35,7 @@ struct Checker<'a> {
 
 impl<'a> Checker<'a> {
     fn fail(&mut self, path: &str, value: impl Display, message: impl Into<String>) {
-        let error = InputError::new(self.file, path, message)
-            .with_value(value)
-            .at(self.index.locate(path));
+        let error = InputError::new(self.file, path, message).with_value(value).at(self.index.locate(path));
         self.problems.push(error);
     }
 
@@ -113,11 +111,7 @@ impl<'a> Checker<'a> {
         match names.iter().position(|n| n == name) {
             Some(id) => id,
             None => {
-                self.fail(
-                    path,
-                    name,
-                    format!("unknown material; the scene defines: {}", names.join(", ")),
-                );
+                self.fail(path, name, format!("unknown material; the scene defines: {}", names.join(", ")));
                 0
             }
         }
@@ -211,9 +205,12 @@ pub fn resolve(raw: &RawScene, file: &Path, index: &LocationIndex) -> Result<Sce
         if !(e.is_finite() && e > 0.0 && e <= 1.0) {
             c.fail(&format!("{path}.restitution"), e, "expected a coefficient of restitution in (0, 1]");
         }
-        let mu = c.non_negative(&format!("{path}.sliding_friction"), raw_pair.sliding_friction, "a friction coefficient");
+        let mu =
+            c.non_negative(&format!("{path}.sliding_friction"), raw_pair.sliding_friction, "a friction coefficient");
         let mu_r = match (raw_pair.rolling_friction, contact.rolling) {
-            (Some(mu_r), _) => c.non_negative(&format!("{path}.rolling_friction"), mu_r, "a rolling friction coefficient"),
+            (Some(mu_r), _) => {
+                c.non_negative(&format!("{path}.rolling_friction"), mu_r, "a rolling friction coefficient")
+            }
             (None, RollingModel::None) => 0.0,
             (None, _) => {
                 c.fail_here(&path, "missing rolling_friction: the contact model has rolling resistance");
@@ -280,16 +277,10 @@ pub fn resolve(raw: &RawScene, file: &Path, index: &LocationIndex) -> Result<Sce
 
     // Every material that particles are made of needs a density and a contact with everything
     // it can touch.
-    let particle_materials: BTreeSet<MaterialId> = feed
-        .iter()
-        .map(|f| f.material)
-        .chain(particles.iter().map(|p| p.material))
-        .collect();
-    let wall_materials: BTreeSet<MaterialId> = deck
-        .iter()
-        .map(|d| d.material)
-        .chain(walls.iter().map(Wall::material))
-        .collect();
+    let particle_materials: BTreeSet<MaterialId> =
+        feed.iter().map(|f| f.material).chain(particles.iter().map(|p| p.material)).collect();
+    let wall_materials: BTreeSet<MaterialId> =
+        deck.iter().map(|d| d.material).chain(walls.iter().map(Wall::material)).collect();
     if c.problems.is_empty() {
         for &m in &particle_materials {
             if materials[m].density_kg_m3.is_none() {
@@ -391,11 +382,19 @@ fn resolve_deck(c: &mut Checker, d: &RawDeck, names: &[String]) -> Deck {
     for (i, o) in d.panel_overrides.iter().flatten().enumerate() {
         let path = format!("deck.panel_overrides[{i}]");
         if o.along >= d.panels_along {
-            c.fail(&format!("{path}.along"), o.along, format!("expected a panel index below panels_along = {}", d.panels_along));
+            c.fail(
+                &format!("{path}.along"),
+                o.along,
+                format!("expected a panel index below panels_along = {}", d.panels_along),
+            );
             continue;
         }
         if o.across >= d.panels_across {
-            c.fail(&format!("{path}.across"), o.across, format!("expected a panel index below panels_across = {}", d.panels_across));
+            c.fail(
+                &format!("{path}.across"),
+                o.across,
+                format!("expected a panel index below panels_across = {}", d.panels_across),
+            );
             continue;
         }
         let lattice = resolve_apertures(c, &format!("{path}.apertures"), &o.apertures, (length, width));
@@ -420,7 +419,11 @@ fn resolve_apertures(c: &mut Checker, path: &str, a: &RawApertures, panel: (f64,
     let opening = match a.shape {
         ApertureShape::Square => {
             if let Some(length) = a.length_mm {
-                c.fail(&format!("{path}.length_mm"), length, "square apertures take only width_mm; use shape: rectangular");
+                c.fail(
+                    &format!("{path}.length_mm"),
+                    length,
+                    "square apertures take only width_mm; use shape: rectangular",
+                );
             }
             if a.orientation.is_some() {
                 c.fail_here(&format!("{path}.orientation"), "square apertures have no orientation");
@@ -436,7 +439,11 @@ fn resolve_apertures(c: &mut Checker, path: &str, a: &RawApertures, panel: (f64,
                 }
             };
             if length < width {
-                c.fail(&format!("{path}.length_mm"), length / MM, format!("expected the long side, at least width_mm = {}", width / MM));
+                c.fail(
+                    &format!("{path}.length_mm"),
+                    length / MM,
+                    format!("expected the long side, at least width_mm = {}", width / MM),
+                );
             }
             match a.orientation {
                 Some(ApertureOrientation::AlongFlow) => (length, width),
@@ -463,7 +470,8 @@ fn resolve_apertures(c: &mut Checker, path: &str, a: &RawApertures, panel: (f64,
                     ok = false;
                 }
             }
-            let margin = n.margin_mm.map(|m| c.non_negative(&format!("{layout_path}.count.margin_mm"), m, "a margin") * MM);
+            let margin =
+                n.margin_mm.map(|m| c.non_negative(&format!("{layout_path}.count.margin_mm"), m, "a margin") * MM);
             if !ok || margin.is_some_and(f64::is_nan) {
                 return placeholder;
             }
@@ -472,7 +480,10 @@ fn resolve_apertures(c: &mut Checker, path: &str, a: &RawApertures, panel: (f64,
         RawLayout::Pitch(p) => {
             let along = c.positive(&format!("{layout_path}.pitch.along_mm"), p.along_mm, "a pitch") * MM;
             let across = c.positive(&format!("{layout_path}.pitch.across_mm"), p.across_mm, "a pitch") * MM;
-            let margin = p.margin_mm.map(|m| c.non_negative(&format!("{layout_path}.pitch.margin_mm"), m, "a margin") * MM).unwrap_or(0.0);
+            let margin = p
+                .margin_mm
+                .map(|m| c.non_negative(&format!("{layout_path}.pitch.margin_mm"), m, "a margin") * MM)
+                .unwrap_or(0.0);
             if along.is_nan() || across.is_nan() || margin.is_nan() {
                 return placeholder;
             }
@@ -494,7 +505,10 @@ fn resolve_apertures(c: &mut Checker, path: &str, a: &RawApertures, panel: (f64,
             c.fail(
                 &layout_path,
                 format!("pitch {:.3} mm {direction} the flow", pitch_m / MM),
-                format!("neighbouring apertures touch or overlap: expected a pitch larger than the {} mm opening", opening_m / MM),
+                format!(
+                    "neighbouring apertures touch or overlap: expected a pitch larger than the {} mm opening",
+                    opening_m / MM
+                ),
             );
             placeholder
         }
@@ -543,7 +557,8 @@ fn resolve_feed(
                 c.fail(&format!("{path}.size_mm"), class.size_mm, "this size class is given twice");
             }
             sizes_seen.push(size);
-            let percent = c.in_range(&format!("{path}.mass_percent"), class.mass_percent, 0.0, 100.0, "a mass percentage");
+            let percent =
+                c.in_range(&format!("{path}.mass_percent"), class.mass_percent, 0.0, 100.0, "a mass percentage");
             total_percent += percent;
             let radius = 0.5 * size;
             let particle_mass = density * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3);
@@ -575,16 +590,27 @@ fn resolve_feed(
     if let Some(deck) = deck.filter(|d| d.length_m() > 0.0 && d.width_m() > 0.0) {
         let (length, width) = (deck.length_m(), deck.width_m());
         if box_min[0] < 0.0 || box_max[0] > length {
-            c.fail("feed.box.x_mm", format!("{x:?}"), format!("expected the feed box over the deck, within [0, {}] mm", length / MM));
+            c.fail(
+                "feed.box.x_mm",
+                format!("{x:?}"),
+                format!("expected the feed box over the deck, within [0, {}] mm", length / MM),
+            );
         }
         if box_min[1] < 0.0 || box_max[1] > width {
-            c.fail("feed.box.y_mm", format!("{y:?}"), format!("expected the feed box within the deck width [0, {}] mm", width / MM));
+            c.fail(
+                "feed.box.y_mm",
+                format!("{y:?}"),
+                format!("expected the feed box within the deck width [0, {}] mm", width / MM),
+            );
         }
         if box_min[2] < 0.5 * largest {
             c.fail(
                 "feed.box.z_mm",
                 format!("{z:?}"),
-                format!("expected the box to start at least half the largest size ({} mm) above the deck", 0.5 * largest / MM),
+                format!(
+                    "expected the box to start at least half the largest size ({} mm) above the deck",
+                    0.5 * largest / MM
+                ),
             );
         }
         let room = [box_max[0] - box_min[0], box_max[1] - box_min[1], box_max[2] - box_min[2]];
@@ -643,7 +669,11 @@ fn resolve_wall(c: &mut Checker, path: &str, w: &RawWall, names: &[String]) -> W
             let min = c.vector(&format!("{base}.min_m"), b.min_m);
             let max = c.vector(&format!("{base}.max_m"), b.max_m);
             if (0..3).any(|k| !(min[k] < max[k])) {
-                c.fail(&format!("{base}.max_m"), format!("{max:?}"), format!("expected every coordinate above min_m = {min:?}"));
+                c.fail(
+                    &format!("{base}.max_m"),
+                    format!("{max:?}"),
+                    format!("expected every coordinate above min_m = {min:?}"),
+                );
             }
             Wall::Box {
                 material: c.material(&format!("{base}.material"), &b.material, names),

@@ -6,19 +6,41 @@ use screenflow::error::Error;
 use crate::common::repo;
 
 fn good_scenes() -> Vec<(std::path::PathBuf, String)> {
-    ["scenes/pilot-90cm.yaml", "scenes/slot-ar2-perp.yaml", "tests/scenes/good/small-screen.yaml", "tests/scenes/good/walls-and-file.yaml"]
-        .iter()
-        .map(|p| {
-            let path = repo().join(p);
-            let text = std::fs::read_to_string(&path).unwrap();
-            (path, text)
-        })
-        .collect()
+    [
+        "scenes/pilot-90cm.yaml",
+        "scenes/slot-ar2-perp.yaml",
+        "tests/scenes/good/small-screen.yaml",
+        "tests/scenes/good/walls-and-file.yaml",
+    ]
+    .iter()
+    .map(|p| {
+        let path = repo().join(p);
+        let text = std::fs::read_to_string(&path).unwrap();
+        (path, text)
+    })
+    .collect()
 }
 
 const REPLACEMENTS: &[&str] = &[
-    "0", "-1", "1e308", "-1e308", "1e-320", ".nan", ".inf", "-.inf", "~", "[]", "{}", "[1, 2, 3]", "\"text\"",
-    "true", "18446744073709551616", "-0", "{a: {b: {c: {d: [[[[1]]]]}}}}", "&a [*a]", "*nowhere",
+    "0",
+    "-1",
+    "1e308",
+    "-1e308",
+    "1e-320",
+    ".nan",
+    ".inf",
+    "-.inf",
+    "~",
+    "[]",
+    "{}",
+    "[1, 2, 3]",
+    "\"text\"",
+    "true",
+    "18446744073709551616",
+    "-0",
+    "{a: {b: {c: {d: [[[[1]]]]}}}}",
+    "&a [*a]",
+    "*nowhere",
 ];
 
 /// One mutation of a line-based YAML text.

@@ -9,7 +9,8 @@ fn duckdb_pyarrow_and_polars_read_the_event_parts() {
     let dir = scratch("interop");
     let events = dir.join("events");
     let rows = 20_000u64;
-    let options = screenflow::output::PartOptions { part_size_bytes: 150_000, row_group_rows: 2048, ..Default::default() };
+    let options =
+        screenflow::output::PartOptions { part_size_bytes: 150_000, row_group_rows: 2048, ..Default::default() };
     let stats = write_events(&events, rows, 700, options);
     assert!(stats.parts >= 2);
 

@@ -29,12 +29,14 @@ fn a_screen_run_writes_events_diagnostics_and_the_contract_manifest() {
     let dir = scratch("run-dir-screen");
     let run = RunDir::create(&dir, &scene, 2, PartOptions::default()).unwrap();
 
-    let running: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("manifest.json")).unwrap()).unwrap();
+    let running: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("manifest.json")).unwrap()).unwrap();
     assert_eq!(running["status"], "running");
     assert!(run.states.is_none(), "the scene asks for no states");
 
     run.events.as_ref().unwrap().write(EventRows((0..10).map(synthetic_event).collect())).unwrap();
-    let row = DiagnosticsRow { time_s: 0.01, step: 2000, on_deck_mass_by_class_kg: vec![0.1, 0.2], ..Default::default() };
+    let row =
+        DiagnosticsRow { time_s: 0.01, step: 2000, on_deck_mass_by_class_kg: vec![0.1, 0.2], ..Default::default() };
     run.diagnostics.as_ref().unwrap().write(DiagnosticsRows(vec![row.clone(), row])).unwrap();
     let balance = MassBalance {
         fed_count: 2,
@@ -57,10 +59,21 @@ fn a_screen_run_writes_events_diagnostics_and_the_contract_manifest() {
     assert_eq!(manifest.tables["events"].rows, 10);
     assert_eq!(manifest.tables["diagnostics"].rows, 2);
 
-    let m: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("manifest.json")).unwrap()).unwrap();
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("manifest.json")).unwrap()).unwrap();
     for key in [
-        "screenflow_version", "scene", "status", "error", "started_at", "finished_at", "wall_time_s",
-        "simulated_time_s", "steps", "particle_steps", "particle_steps_per_s", "mass_balance",
+        "screenflow_version",
+        "scene",
+        "status",
+        "error",
+        "started_at",
+        "finished_at",
+        "wall_time_s",
+        "simulated_time_s",
+        "steps",
+        "particle_steps",
+        "particle_steps_per_s",
+        "mass_balance",
     ] {
         assert!(m.get(key).is_some(), "manifest lacks {key}");
     }
@@ -125,7 +138,21 @@ fn states_carry_only_the_columns_the_scene_asks_for() {
     let names: Vec<String> = schema.columns().iter().map(|c| c.name().to_string()).collect();
     assert_eq!(
         names,
-        ["time_s", "particle_id", "x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s", "wx_rad_s", "wy_rad_s", "wz_rad_s", "size_class", "radius_m"]
+        [
+            "time_s",
+            "particle_id",
+            "x_m",
+            "y_m",
+            "z_m",
+            "vx_m_s",
+            "vy_m_s",
+            "vz_m_s",
+            "wx_rad_s",
+            "wy_rad_s",
+            "wz_rad_s",
+            "size_class",
+            "radius_m"
+        ]
     );
     assert!(!dir.join("events").exists());
 }

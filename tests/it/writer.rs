@@ -133,7 +133,8 @@ fn a_table_with_no_rows_still_has_a_readable_part() {
 #[test]
 fn writer_child_process() {
     let Some(dir) = std::env::var_os("SCREENFLOW_WRITER_CHILD_DIR") else { return };
-    let options = PartOptions { max_part_age: Duration::from_millis(50), row_group_rows: 1000, ..PartOptions::default() };
+    let options =
+        PartOptions { max_part_age: Duration::from_millis(50), row_group_rows: 1000, ..PartOptions::default() };
     let cols = columns::events();
     let writer = TableWriter::spawn(Path::new(&dir), &cols, columns::arrow_schema(&cols), vec![], options).unwrap();
     let mut i = 0;
