@@ -1,5 +1,7 @@
-//! The screen deck: panels, their aperture lattices, the side and back walls.
+//! The screen deck: panels, their aperture lattices, the plate's exact geometry and walls.
 
 pub mod lattice;
+pub mod plate;
 
 pub use lattice::{ApertureLattice, LatticeProblem};
+pub use plate::{Plate, PlateContact};

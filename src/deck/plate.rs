@@ -1,0 +1,414 @@
+//! The perforated deck plate as exact geometry: contacts of a sphere with the top and bottom
+//! faces between apertures, the aperture walls, and the aperture rims (the convex edges where
+//! a wall meets a face); plus the side walls and the back wall.
+//!
+//! Deck frame: x along the deck from the feed end, y across from the side wall at y = 0, z
+//! normal to the deck, up; the top face is z = 0 and the plate fills -thickness <= z <= 0
+//! over 0 <= x <= length, 0 <= y <= width, less the aperture prisms.
+//!
+//! Each feature of the solid owns the region of space whose closest point of the solid lies in
+//! the feature's interior (its Voronoi region), so a sphere is never counted twice where
+//! features meet, and the normal and overlap are continuous as it rolls from a face over a rim
+//! into an aperture: at the boundary of two regions both give the same closest point. The hole
+//! corners need no feature of their own: with rectangular holes, the closest point of the solid
+//! to any centre is on a face or in the interior of a rim (the corner is only ever a limit).
+//! Concave lines (hole corners seen from inside, the back and side walls meeting the top face)
+//! give one contact per face, as a sphere in such a corner touches both faces.
+//! Apertures near the sphere are found in constant time from the lattice indices.
+
+use glam::DVec3;
+
+use crate::deck::ApertureLattice;
+use crate::scene::model::Deck;
+
+/// One contact of a sphere with the deck, in the deck frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlateContact {
+    /// Stable key of the feature, distinct among the contacts of one sphere.
+    pub feature: u64,
+    /// Unit normal from the deck into the sphere.
+    pub normal: DVec3,
+    /// Overlap, > 0.
+    pub overlap: f64,
+    /// Closest point of the deck's surface.
+    pub point: DVec3,
+}
+
+/// Kinds of features, the top byte of a feature key.
+mod kind {
+    pub const TOP_FACE: u64 = 1;
+    pub const BOTTOM_FACE: u64 = 2;
+    pub const SIDE_WALL_LOW_Y: u64 = 3;
+    pub const SIDE_WALL_HIGH_Y: u64 = 4;
+    pub const BACK_WALL: u64 = 5;
+    pub const HOLE_WALL: u64 = 6;
+    pub const TOP_RIM: u64 = 7;
+    pub const BOTTOM_RIM: u64 = 8;
+}
+
+fn key(kind: u64, hole: u64, side: u64) -> u64 {
+    kind << 56 | hole << 3 | side
+}
+
+/// An aperture in deck coordinates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Hole {
+    /// Unique index over the deck (panel-major, then along, then across).
+    pub index: u64,
+    pub x0: f64,
+    pub x1: f64,
+    pub y0: f64,
+    pub y1: f64,
+}
+
+impl Hole {
+    fn contains_xy(&self, x: f64, y: f64) -> bool {
+        x > self.x0 && x < self.x1 && y > self.y0 && y < self.y1
+    }
+}
+
+/// The deck's solid: plate with apertures, side walls, back wall.
+#[derive(Debug, Clone)]
+pub struct Plate {
+    pub length_m: f64,
+    pub width_m: f64,
+    pub thickness_m: f64,
+    pub side_wall_height_m: f64,
+    pub back_wall_height_m: f64,
+    panel_length_m: f64,
+    panel_width_m: f64,
+    panels_along: u32,
+    panels_across: u32,
+    panels: Vec<ApertureLattice>,
+    /// First global hole index of each panel.
+    panel_first_hole: Vec<u64>,
+}
+
+impl Plate {
+    pub fn new(deck: &Deck) -> Plate {
+        let mut panel_first_hole = Vec::with_capacity(deck.panels.len());
+        let mut next = 0;
+        for p in &deck.panels {
+            panel_first_hole.push(next);
+            next += p.aperture_count();
+        }
+        Plate {
+            length_m: deck.length_m(),
+            width_m: deck.width_m(),
+            thickness_m: deck.thickness_m,
+            side_wall_height_m: deck.side_wall_height_m,
+            back_wall_height_m: deck.back_wall_height_m,
+            panel_length_m: deck.panel_length_m,
+            panel_width_m: deck.panel_width_m,
+            panels_along: deck.panels_along,
+            panels_across: deck.panels_across,
+            panels: deck.panels.clone(),
+            panel_first_hole,
+        }
+    }
+
+    /// Calls `f` for every aperture whose rectangle meets [x_lo, x_hi] x [y_lo, y_hi].
+    pub fn holes_near(&self, x_lo: f64, x_hi: f64, y_lo: f64, y_hi: f64, mut f: impl FnMut(Hole)) {
+        let pi_lo = ((x_lo / self.panel_length_m).floor().max(0.0)) as i64;
+        let pi_hi = ((x_hi / self.panel_length_m).floor() as i64).min(i64::from(self.panels_along) - 1);
+        let pj_lo = ((y_lo / self.panel_width_m).floor().max(0.0)) as i64;
+        let pj_hi = ((y_hi / self.panel_width_m).floor() as i64).min(i64::from(self.panels_across) - 1);
+        for pi in pi_lo..=pi_hi {
+            for pj in pj_lo..=pj_hi {
+                let panel = (pi as u32 * self.panels_across + pj as u32) as usize;
+                let lattice = &self.panels[panel];
+                let ox = pi as f64 * self.panel_length_m;
+                let oy = pj as f64 * self.panel_width_m;
+                let (ha, hc) = (0.5 * lattice.opening_along_m, 0.5 * lattice.opening_across_m);
+                let range = |lo: f64, hi: f64, first: f64, pitch: f64, half: f64, n: u32| {
+                    // centres c_k = first + k pitch; the opening [c_k - half, c_k + half] meets [lo, hi]
+                    let k_lo = ((lo - half - first) / pitch).ceil().max(0.0) as i64;
+                    let k_hi = (((hi + half - first) / pitch).floor() as i64).min(i64::from(n) - 1);
+                    k_lo..=k_hi
+                };
+                for a in range(
+                    x_lo - ox,
+                    x_hi - ox,
+                    lattice.first_centre_along_m,
+                    lattice.pitch_along_m,
+                    ha,
+                    lattice.count_along,
+                ) {
+                    for b in range(
+                        y_lo - oy,
+                        y_hi - oy,
+                        lattice.first_centre_across_m,
+                        lattice.pitch_across_m,
+                        hc,
+                        lattice.count_across,
+                    ) {
+                        let cx = ox + lattice.first_centre_along_m + a as f64 * lattice.pitch_along_m;
+                        let cy = oy + lattice.first_centre_across_m + b as f64 * lattice.pitch_across_m;
+                        f(Hole {
+                            index: self.panel_first_hole[panel] + a as u64 * u64::from(lattice.count_across) + b as u64,
+                            x0: cx - ha,
+                            x1: cx + ha,
+                            y0: cy - hc,
+                            y1: cy + hc,
+                        });
+                    }
+                }
+            }
+        }
+    }
+
+    /// The aperture whose opening contains (x, y), if any.
+    pub fn hole_at(&self, x: f64, y: f64) -> Option<Hole> {
+        let mut found = None;
+        self.holes_near(x, x, y, y, |h| {
+            if h.contains_xy(x, y) {
+                found = Some(h);
+            }
+        });
+        found
+    }
+
+    fn on_plate_xy(&self, x: f64, y: f64) -> bool {
+        x >= 0.0 && x <= self.length_m && y >= 0.0 && y <= self.width_m
+    }
+
+    /// Appends the contacts of the sphere (`c`, `r`) to `out`, in increasing feature key.
+    pub fn contacts(&self, c: DVec3, r: f64, out: &mut Vec<PlateContact>) {
+        let start = out.len();
+        let t = self.thickness_m;
+        // Quick reject: the sphere is far from the plate and from the walls.
+        let near_plate = c.z < r && c.z > -t - r;
+        if near_plate {
+            let hole_under = self.hole_at(c.x, c.y);
+            // Faces: the projection of the centre must fall on solid plate.
+            if self.on_plate_xy(c.x, c.y) && hole_under.is_none() {
+                if c.z >= 0.0 && c.z < r {
+                    out.push(PlateContact {
+                        feature: key(kind::TOP_FACE, 0, 0),
+                        normal: DVec3::Z,
+                        overlap: r - c.z,
+                        point: DVec3::new(c.x, c.y, 0.0),
+                    });
+                } else if c.z <= -t && c.z > -t - r {
+                    out.push(PlateContact {
+                        feature: key(kind::BOTTOM_FACE, 0, 0),
+                        normal: DVec3::NEG_Z,
+                        overlap: r - (-t - c.z),
+                        point: DVec3::new(c.x, c.y, -t),
+                    });
+                }
+            }
+            // Walls and rims of the hole the centre is in (only that hole's walls face the
+            // centre: any other hole's wall has the centre behind it).
+            if let Some(h) = hole_under {
+                self.hole_contacts(h, c, r, out);
+            }
+        }
+        self.wall_contacts(c, r, out);
+        out[start..].sort_by_key(|k| k.feature);
+    }
+
+    /// Contacts with the four walls and eight rims of the hole containing the centre's projection.
+    fn hole_contacts(&self, h: Hole, c: DVec3, r: f64, out: &mut Vec<PlateContact>) {
+        let t = self.thickness_m;
+        // side 0: wall x = x0 (normal +x), 1: x = x1 (-x), 2: y = y0 (+y), 3: y = y1 (-y)
+        let sides = [
+            (c.x - h.x0, DVec3::X, DVec3::new(h.x0, c.y, 0.0)),
+            (h.x1 - c.x, DVec3::NEG_X, DVec3::new(h.x1, c.y, 0.0)),
+            (c.y - h.y0, DVec3::Y, DVec3::new(c.x, h.y0, 0.0)),
+            (h.y1 - c.y, DVec3::NEG_Y, DVec3::new(c.x, h.y1, 0.0)),
+        ];
+        for (side, (distance, normal, foot)) in sides.into_iter().enumerate() {
+            if distance >= r {
+                continue;
+            }
+            let side = side as u64;
+            if c.z < 0.0 && c.z > -t {
+                // the wall's face: the centre is level with it
+                out.push(PlateContact {
+                    feature: key(kind::HOLE_WALL, h.index, side),
+                    normal,
+                    overlap: r - distance,
+                    point: DVec3::new(foot.x, foot.y, c.z),
+                });
+            } else {
+                // above the top face or below the bottom one: the rim at that face
+                let (rim_z, rim_kind) = if c.z >= 0.0 { (0.0, kind::TOP_RIM) } else { (-t, kind::BOTTOM_RIM) };
+                let point = DVec3::new(foot.x, foot.y, rim_z);
+                let d = c - point;
+                let dist = d.length();
+                if dist < r && dist > 0.0 {
+                    out.push(PlateContact {
+                        feature: key(rim_kind, h.index, side),
+                        normal: d / dist,
+                        overlap: r - dist,
+                        point,
+                    });
+                }
+            }
+        }
+    }
+
+    /// Side walls (planes y = 0 and y = width, up to their height) and the back wall (x = 0).
+    fn wall_contacts(&self, c: DVec3, r: f64, out: &mut Vec<PlateContact>) {
+        let t = self.thickness_m;
+        let along = c.x >= 0.0 && c.x <= self.length_m;
+        let side_span = c.z > -t && c.z < self.side_wall_height_m;
+        if along && side_span {
+            if c.y >= 0.0 && c.y < r {
+                out.push(PlateContact {
+                    feature: key(kind::SIDE_WALL_LOW_Y, 0, 0),
+                    normal: DVec3::Y,
+                    overlap: r - c.y,
+                    point: DVec3::new(c.x, 0.0, c.z),
+                });
+            }
+            if c.y <= self.width_m && self.width_m - c.y < r {
+                out.push(PlateContact {
+                    feature: key(kind::SIDE_WALL_HIGH_Y, 0, 0),
+                    normal: DVec3::NEG_Y,
+                    overlap: r - (self.width_m - c.y),
+                    point: DVec3::new(c.x, self.width_m, c.z),
+                });
+            }
+        }
+        let across = c.y >= 0.0 && c.y <= self.width_m;
+        if across && c.z > -t && c.z < self.back_wall_height_m && c.x >= 0.0 && c.x < r {
+            out.push(PlateContact {
+                feature: key(kind::BACK_WALL, 0, 0),
+                normal: DVec3::X,
+                overlap: r - c.x,
+                point: DVec3::new(0.0, c.y, c.z),
+            });
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::raw::ApertureShape;
+
+    /// One 150 x 150 mm panel, 10 mm thick, 5 x 5 square 10 mm holes (pitch 30 mm, first centre
+    /// at 15 mm): hole (0,0) spans x, y in [10, 20] mm.
+    fn plate() -> Plate {
+        let lattice =
+            ApertureLattice::from_count(ApertureShape::Square, (0.010, 0.010), (0.150, 0.150), (5, 5), None).unwrap();
+        let deck = Deck {
+            material: 0,
+            incline_rad: 0.0,
+            panels_along: 2,
+            panels_across: 1,
+            panel_length_m: 0.150,
+            panel_width_m: 0.150,
+            thickness_m: 0.010,
+            panels: vec![lattice.clone(), lattice],
+            side_wall_height_m: 0.1,
+            back_wall_height_m: 0.1,
+        };
+        Plate::new(&deck)
+    }
+
+    fn contacts(p: &Plate, c: DVec3, r: f64) -> Vec<PlateContact> {
+        let mut out = Vec::new();
+        p.contacts(c, r, &mut out);
+        out
+    }
+
+    #[test]
+    fn sphere_on_land_touches_the_top_face_only() {
+        let p = plate();
+        // land at x = 25 mm (between holes 0 and 1 along), y = 25 mm
+        let k = contacts(&p, DVec3::new(0.025, 0.025, 0.0019), 0.002);
+        assert_eq!(k.len(), 1);
+        assert_eq!(k[0].normal, DVec3::Z);
+        assert!((k[0].overlap - 1e-4).abs() < 1e-15);
+    }
+
+    #[test]
+    fn sphere_larger_than_the_hole_rests_on_its_four_rims() {
+        let p = plate();
+        // centre above the middle of hole (0,0) at (15, 15) mm; radius 6 mm > half-opening 5 mm.
+        // Each rim is 5 mm away horizontally; at height h the distance is sqrt(25 + h^2) mm.
+        let h = 3.2e-3;
+        let k = contacts(&p, DVec3::new(0.015, 0.015, h), 0.006);
+        assert_eq!(k.len(), 4, "{k:?}");
+        let expected = 0.006 - (0.005f64.powi(2) + h * h).sqrt();
+        for c in &k {
+            assert!((c.overlap - expected).abs() < 1e-15);
+            assert!((c.normal.z - h / (0.005f64.powi(2) + h * h).sqrt()).abs() < 1e-12);
+        }
+        // equal and opposite horizontal components: the sum of normals is vertical
+        let sum: DVec3 = k.iter().map(|c| c.normal).sum();
+        assert!(sum.x.abs() < 1e-12 && sum.y.abs() < 1e-12);
+    }
+
+    #[test]
+    fn small_sphere_over_the_hole_centre_touches_nothing() {
+        let p = plate();
+        assert!(contacts(&p, DVec3::new(0.015, 0.015, 0.001), 0.004).is_empty());
+        // and inside the hole, level with its walls
+        assert!(contacts(&p, DVec3::new(0.015, 0.015, -0.005), 0.004).is_empty());
+    }
+
+    /// A sphere pressed onto the deck and moved across a rim: the contact force (overlap along
+    /// the normal) is continuous, with one contact at every position.
+    #[test]
+    fn overlap_and_normal_are_continuous_over_a_rim() {
+        let p = plate();
+        let (r, z) = (0.002, 0.0018);
+        let mut previous: Option<PlateContact> = None;
+        // from the land at x = 5 mm over the rim at x = 10 mm into hole (0,0), at y = 15 mm
+        for i in 0..=2000 {
+            let x = 0.005 + i as f64 * 2.5e-6;
+            let k = contacts(&p, DVec3::new(x, 0.015, z), r);
+            if x < 0.010 + (r * r - z * z).sqrt() - 1e-9 {
+                assert_eq!(k.len(), 1, "x = {x}: {k:?}");
+            }
+            if let (Some(prev), Some(now)) = (previous, k.first()) {
+                let jump = (now.normal * now.overlap - prev.normal * prev.overlap).length();
+                // the force direction turns smoothly: a step of 2.5 um moves the vector by at
+                // most ~2.5 um (1.4e-6 at the rim, where both regions agree)
+                assert!(jump < 3e-6, "x = {x}: jump {jump}");
+            }
+            previous = k.first().copied();
+        }
+    }
+
+    #[test]
+    fn sphere_in_a_hole_corner_touches_both_walls() {
+        let p = plate();
+        // level with the walls, 1 mm from x0 and 1.5 mm from y0 of hole (0,0), r = 2 mm
+        let k = contacts(&p, DVec3::new(0.011, 0.0115, -0.004), 0.002);
+        assert_eq!(k.len(), 2, "{k:?}");
+        assert_eq!(k[0].normal, DVec3::X);
+        assert!((k[0].overlap - 0.001).abs() < 1e-15);
+        assert_eq!(k[1].normal, DVec3::Y);
+        assert!((k[1].overlap - 0.0005).abs() < 1e-15);
+    }
+
+    #[test]
+    fn holes_across_a_panel_joint_are_found_and_indexed_uniquely() {
+        let p = plate();
+        let mut seen = Vec::new();
+        // the footprint around the joint at x = 150 mm reaches hole 4 (along) of panel 0 and
+        // hole 0 of panel 1: x in [130, 140] and [160, 170] mm
+        p.holes_near(0.135, 0.165, 0.012, 0.018, |h| seen.push(h));
+        assert_eq!(seen.len(), 2, "{seen:?}");
+        assert!((seen[0].x0 - 0.130).abs() < 1e-12 && (seen[1].x0 - 0.160).abs() < 1e-12);
+        assert_eq!(seen[0].index, 4 * 5);
+        assert_eq!(seen[1].index, 25);
+        assert!(p.hole_at(0.165, 0.015).is_some());
+        assert!(p.hole_at(0.150, 0.015).is_none());
+    }
+
+    #[test]
+    fn side_and_back_walls_bound_the_deck() {
+        let p = plate();
+        // near the back wall (x = 0) and the side wall at y = width = 150 mm, above the deck
+        let k = contacts(&p, DVec3::new(0.0015, 0.1495, 0.05), 0.002);
+        assert_eq!(k.len(), 2, "{k:?}");
+        assert_eq!(k[0].normal, DVec3::NEG_Y);
+        assert_eq!(k[1].normal, DVec3::X);
+    }
+}
