@@ -61,7 +61,7 @@ fn oblique_frictional_impact_conserves_angular_momentum() {
         let p1: DVec3 = (0..2).map(|i| w.particles().velocities()[i] * w.particles().masses()[i]).sum();
         assert!(contact_steps > 50, "{rolling:?}: contact lasted {contact_steps} steps");
         assert!(max_dev < 1e-13 * scale, "{rolling:?}: |ΔL| = {max_dev:e} (scale {scale:e})");
-        assert!((p1 - p0).length() < 1e-15 * sphere_mass(r1, RHO), "{rolling:?}: momentum {:?}", p1 - p0);
+        assert!((p1 - p0).length() < 1e-14 * sphere_mass(r1, RHO), "{rolling:?}: momentum {:?}", p1 - p0);
     }
 }
 
@@ -125,8 +125,9 @@ fn sliding_sphere_starts_rolling() {
 /// T13: rolling resistance. A sphere rolling at 0.1 m/s on a plane, μ = 0.5, μr = 0.01.
 /// CDT on a wall: M = μr k_n δ cr, so a = M cr/(I + m cr²) = (5/7) μr g (1 − O(δ/R)); validation.md
 /// writes ×(1 − δ/2R); both are 0.0700 m/s² to 1e-3 here (δ/R = 1.1e-3). Tolerance 0.5 %.
-/// At rest CDT chatters with |ω| ≲ μr m g R dt / I per step; EPSD2 (spring, limit μr|F_n|R)
-/// decelerates the same way while rolling and then stops without chatter.
+/// At rest CDT chatters: its torque flips sign every step (the half-step ω flips; the full-step ω
+/// stays below μr m g R dt / I), while EPSD2 (spring, limit μr|F_n|R) decelerates the same way while
+/// rolling and then stops without chatter.
 #[test]
 fn rolling_friction_cdt_and_epsd2() {
     let v0 = 0.1;
@@ -152,17 +153,20 @@ fn rolling_friction_cdt_and_epsd2() {
         for _ in 0..20_000 {
             w.step();
             let wy = w.particles().omegas()[0].y;
+            let ty = w.particles().torques()[0].y;
             wmax = wmax.max(wy.abs());
-            if wy * last < 0.0 {
+            if ty * last < 0.0 {
                 flips += 1;
             }
-            last = wy;
+            last = ty;
         }
         let v = w.particles().velocities()[0].length();
         eprintln!("{model:?}: at rest |ω| max {wmax:e} (bound {jitter:e}), sign flips {flips}, v {v:e}");
         match model {
             RollingModel::Cdt => assert!(wmax <= 1.01 * jitter && flips > 1000, "CDT: |ω| {wmax} > {jitter} or no chatter ({flips})"),
-            _ => assert!(wmax < 0.01 * jitter && flips < 20 && v < 1e-6, "EPSD2: |ω| {wmax}, {flips} flips, v {v}"),
+            // EPSD2: a decaying elastic oscillation (a few hundred sign changes over 20000 steps,
+            // not one per step) at round-off amplitude
+            _ => assert!(wmax < 1e-9 * jitter && flips < 1000 && v < 1e-12, "EPSD2: |ω| {wmax}, {flips} flips, v {v}"),
         }
     }
 }

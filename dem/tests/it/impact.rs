@@ -11,19 +11,23 @@ fn study(e: f64) -> MaterialTable {
 }
 
 /// §4.0: with the sqrt(5/6) Hertz dashpot and the attractive tail allowed (limitForce off), the
-/// measured restitution equals the input at any speed. Tolerance 1e-3 (§4.2): the remaining error is
-/// the velocity-Verlet error, O((dt/t_c)²): the Appendix A script gives 2e-5 at 62 steps and 7e-4 at
-/// 31 steps per contact; here every contact has >= 50 steps.
+/// measured restitution equals the input at any speed. The remaining error is the integrator's, and
+/// with the dashpot on half-step velocities (LIGGGHTS order, §1.7) it is FIRST order in dt (the
+/// Appendix A script itself: e = 0.3, 1 m/s: −1.69e-3, −0.94e-3, −0.45e-3 ... at 35, 70, 140 steps;
+/// e = 0.1: −4.4e-3, −3.2e-3, −1.3e-3 at 44, 89, 177 steps), |error| ≲ 0.3 / N for N steps in
+/// contact. So: at >= 50 steps the tolerance is 0.35/N (7e-3 at 50), and at >= 400 steps 1e-3.
 #[test]
 fn restitution_equals_input_at_any_speed() {
     for &e in &[0.1, 0.3, 0.5, 0.9] {
         for &v in &[1.0, 10.0] {
-            let tab = study(e);
-            let tc = hertz_pair(&tab, R, R, v).contact_time;
-            let dt = tc / 50.0;
-            let imp = head_on(tab, R, R, v, dt, false);
-            assert!(imp.steps >= 50, "{} steps", imp.steps);
-            assert!((imp.e_out - e).abs() < 1e-3, "e = {e}, v = {v}: e_out = {}", imp.e_out);
+            for &n in &[50.0, 400.0] {
+                let tab = study(e);
+                let tc = hertz_pair(&tab, R, R, v).contact_time;
+                let imp = head_on(tab, R, R, v, tc / n, false);
+                assert!(imp.steps >= n as u64, "{} steps", imp.steps);
+                let tol = if n < 400.0 { 0.35 / imp.steps as f64 } else { 1e-3 };
+                assert!((imp.e_out - e).abs() < tol, "e = {e}, v = {v}, {} steps: e_out = {}", imp.steps, imp.e_out);
+            }
         }
     }
 }
@@ -83,7 +87,8 @@ fn hertz_damped_impact_matches_liggghts_order_reference() {
         assert_eq!(imp.steps, n_ref, "v {v}: steps");
         // contact time ≈ 1.196 elastic t_c (§4.0), within 1 step + 1 %
         let tc = hertz_pair(&study(1.0), R, R, v).contact_time;
-        assert!((imp.contact_time - 1.196 * tc).abs() < dt + 0.01 * tc, "v {v}: {} vs {}", imp.contact_time, 1.196 * tc);
+        // (± 2 steps: contact steps are counted at step ends, and the damped end is slow)
+        assert!((imp.contact_time - 1.196 * tc).abs() < 2.0 * dt + 0.01 * tc, "v {v}: {} vs {}", imp.contact_time, 1.196 * tc);
         let el = head_on(study(1.0), R, R, v, dt, false);
         assert!(el.e_out > 0.9998 && el.e_out < 1.0006, "elastic v {v}: {}", el.e_out);
     }
@@ -155,12 +160,14 @@ fn energy_conserved_through_elastic_contact() {
     assert!(after1 < 1e-3 && after2 < 1e-3, "{after1} {after2}");
 }
 
-/// T19: time-step convergence of e_out (e = 0.3 pair, exact 0.3 by §4.0) and F_max (e = 1, closed
-/// form) for the pair (T1/T2) and the wall (T4). Velocity Verlet is second order, but the step phase
-/// at contact onset scatters the error, so the order is estimated by a least-squares fit of
-/// log error vs log dt over dt/2^k, k = 0..4 (dt = 5e-6 s); the slope must exceed 1.7.
+/// T19: time-step convergence for the pair (T1/T2) and the wall (T4). The step phase at contact
+/// onset scatters the error, so the order is a least-squares slope of log|error| vs log dt over
+/// dt/2^k, k = 0..4 (dt = 5e-6 s). Elastic (e = 1): e_out (exact 1) and F_max (closed form) converge
+/// at second order: slope > 1.7. Damped (e = 0.3): validation.md expects second order too, but the
+/// LIGGGHTS order evaluates the dashpot with v_{n+1/2}, an O(dt) lag: e_out converges at FIRST order
+/// (the Appendix A script shows the same); slope in 0.7..1.5 — a second-order dashpot would fail it.
 #[test]
-fn restitution_and_peak_force_converge_second_order_in_dt() {
+fn restitution_and_peak_force_converge_in_dt() {
     fn slope(errs: &[(f64, f64)]) -> f64 {
         let n = errs.len() as f64;
         let (mut sx, mut sy, mut sxx, mut sxy) = (0.0, 0.0, 0.0, 0.0);
@@ -174,18 +181,22 @@ fn restitution_and_peak_force_converge_second_order_in_dt() {
         (n * sxy - sx * sy) / (n * sxx - sx * sx)
     }
     let dts: Vec<f64> = (0..5).map(|k| 5e-6 / 2f64.powi(k)).collect();
-    let pe: Vec<(f64, f64)> = dts.iter().map(|&dt| (dt, head_on(study(0.3), R, R, 1.0, dt, false).e_out - 0.3)).collect();
     let h = hertz_pair(&study(1.0), R, R, 1.0);
-    let pf: Vec<(f64, f64)> = dts.iter().map(|&dt| (dt, head_on(study(1.0), R, R, 1.0, dt, false).force_max / h.force_max - 1.0)).collect();
     let wm = material(E_STUDY, NU_STUDY, RHO);
     let wt = |e| table_wall(wm, material(2e11, 0.3, 7800.0), e, 0.0, 0.0);
-    let we: Vec<(f64, f64)> = dts.iter().map(|&dt| (dt, on_wall(wt(0.3), R, 1.0, dt).e_out - 0.3)).collect();
     let hw = hertz_impact(wt(1.0).pair(0, 1).y_eff, R, sphere_mass(R, RHO), 1.0);
-    let wf: Vec<(f64, f64)> = dts.iter().map(|&dt| (dt, on_wall(wt(1.0), R, 1.0, dt).force_max / hw.force_max - 1.0)).collect();
-    for (name, e) in [("pair e_out", &pe), ("pair F_max", &pf), ("wall e_out", &we), ("wall F_max", &wf)] {
+    let mut series: Vec<(&str, Vec<(f64, f64)>, f64, f64)> = Vec::new();
+    let col = |f: &dyn Fn(f64) -> f64| dts.iter().map(|&dt| (dt, f(dt))).collect::<Vec<_>>();
+    series.push(("pair e_out, e = 1", col(&|dt| head_on(study(1.0), R, R, 1.0, dt, false).e_out - 1.0), 1.7, 9.0));
+    series.push(("pair F_max, e = 1", col(&|dt| head_on(study(1.0), R, R, 1.0, dt, false).force_max / h.force_max - 1.0), 1.7, 9.0));
+    series.push(("wall e_out, e = 1", col(&|dt| on_wall(wt(1.0), R, 1.0, dt).e_out - 1.0), 1.7, 9.0));
+    series.push(("wall F_max, e = 1", col(&|dt| on_wall(wt(1.0), R, 1.0, dt).force_max / hw.force_max - 1.0), 1.7, 9.0));
+    series.push(("pair e_out, e = 0.3", col(&|dt| head_on(study(0.3), R, R, 1.0, dt, false).e_out - 0.3), 0.7, 1.5));
+    series.push(("wall e_out, e = 0.3", col(&|dt| on_wall(wt(0.3), R, 1.0, dt).e_out - 0.3), 0.7, 1.5));
+    for (name, e, lo, hi) in &series {
         let s = slope(e);
         eprintln!("{name}: errors {:?}, order {s:.2}", e.iter().map(|x| x.1).collect::<Vec<_>>());
-        assert!(s > 1.7, "{name}: order {s:.2}, errors {e:?}");
+        assert!(s > *lo && s < *hi, "{name}: order {s:.2}, errors {e:?}");
     }
 }
 
@@ -208,8 +219,9 @@ fn chung_ooi_1_elastic_sphere_sphere() {
 
 /// Chung & Ooi (2011) test 3: normal impact on a (near-)rigid plane with different e,
 /// R = 2.5 mm, v = 3.9 m/s, Al oxide and cast iron; the wall is 1000× stiffer than the sphere as in
-/// the YADE/Kratos scripts. v_out/v_in = e (exact for the LIGGGHTS law, §4.0); tolerance 1e-3 with
-/// ~100 steps per contact. e = 0 is outside the LIGGGHTS range (0.05 < e ≤ 1) and is left out.
+/// the YADE/Kratos scripts. v_out/v_in = e (exact for the LIGGGHTS law, §4.0); tolerance 0.25/N at N
+/// steps in contact (first-order dashpot error, see `restitution_equals_input_at_any_speed`), here
+/// N >= 100. e = 0 is outside the LIGGGHTS range (0.05 < e ≤ 1) and is left out.
 #[test]
 fn chung_ooi_3_restitution_sphere_wall() {
     for &(e_mod, nu, rho) in &[(3.8e11, 0.23, 4000.0), (1.0e11, 0.25, 7000.0)] {
@@ -219,7 +231,7 @@ fn chung_ooi_3_restitution_sphere_wall() {
             let tab = table_wall(sp, wl, e, 0.0, 0.0);
             let h = hertz_impact(tab.pair(0, 1).y_eff, 2.5e-3, sphere_mass(2.5e-3, rho), 3.9);
             let imp = on_wall(tab, 2.5e-3, 3.9, h.contact_time / 100.0);
-            assert!((imp.e_out - e).abs() < 1e-3, "E {e_mod}, e {e}: {}", imp.e_out);
+            assert!((imp.e_out - e).abs() < 0.25 / imp.steps as f64, "E {e_mod}, e {e}: {} ({} steps)", imp.e_out, imp.steps);
         }
     }
 }

@@ -12,7 +12,7 @@ const G: f64 = 9.81;
 /// dt = t_c/2000). δ_max and t_c tolerances as T1.
 #[test]
 fn ten_to_one_impact() {
-    let (rs, rl) = (1.4e-3, 14e-3);
+    let (rs, rl): (f64, f64) = (1.4e-3, 14e-3);
     let tab = || table1(material(E_STUDY, NU_STUDY, RHO), 1.0, 0.0, 0.0);
     let h = hertz_pair(&tab(), rs, rl, 1.0);
     assert!(rel(h.contact_time, 172e-6) < 3e-3 && rel(h.delta_max, 58.3e-6) < 1e-3, "{h:?}");
@@ -32,7 +32,7 @@ fn ten_to_one_impact() {
 /// (equilibrium is exact; tolerance 1e-6 relative, drift between 0.5e6 and 1e6 steps < 1e-9 relative).
 #[test]
 fn small_sphere_rests_on_large_without_drift() {
-    let (rs, rl) = (1.4e-3, 14e-3);
+    let (rs, rl): (f64, f64) = (1.4e-3, 14e-3);
     let tab = table1(material(E_STUDY, NU_STUDY, RHO), 0.3, 0.5, 0.0);
     let y = tab.pair(0, 0).y_eff;
     let reff = rs * rl / (rs + rl);
@@ -63,7 +63,7 @@ fn small_sphere_rests_on_large_without_drift() {
 /// energy bounded.
 #[test]
 fn small_sphere_squeezed_between_two_large() {
-    let (rs, rl) = (1.4e-3, 14e-3);
+    let (rs, rl): (f64, f64) = (1.4e-3, 14e-3);
     let tab = table1(material(E_STUDY, NU_STUDY, RHO), 1.0, 0.0, 0.0);
     let y = tab.pair(0, 0).y_eff;
     let reff = rs * rl / (rs + rl);

@@ -60,35 +60,35 @@ fn elastic_bounce_keeps_apex_height() {
         in_contact = c;
     }
     // the apex of the flight after bounce 1000
-    loop {
+    while w.particles().positions()[0].z < r || w.particles().velocities()[0].z > 0.0 {
         w.step();
-        let p = w.particles();
-        apex = apex.max(p.positions()[0].z - r);
-        if p.velocities()[0].z < 0.0 {
-            break;
-        }
+        apex = apex.max(w.particles().positions()[0].z - r);
     }
     eprintln!("apex after 1 bounce {:.6}, after 1000 {:.6}", apexes[1], apex);
     assert!(rel(apex, h0) < 1e-3, "apex {apex}");
 }
 
-/// T16: sphere resting on a plate z = A sin ωt, A = 4 mm, f = 25 Hz (Γ = Aω²/g = 10.06): it
-/// lifts off when the plate's acceleration reaches −g, at ωt = asin(1/Γ) = 5.70°. The contact is
-/// compliant (Hertz, δ_static ~ 1.6 µm, contact period ~0.2 ms ≪ 40 ms), so the measured first
-/// separation lags the rigid prediction slightly: tolerance 0.5° (3.5e-4 of a period = 7 steps).
-/// With Γ = 0.5 the sphere never leaves the plate and gains no energy.
+/// T16: sphere (R = 5 mm) resting on a plate z = A sin ωt, A = 4 mm, f = 25 Hz (Γ = Aω²/g =
+/// 10.06). A rigid contact lets go when the plate's acceleration reaches −g, at ωt = asin(1/Γ) =
+/// 5.70°. A compliant contact lets go later: after that instant the plate pulls away with relative
+/// acceleration ≈ Γ g ω (t − t0), and the sphere stays in contact until the gap opened equals the
+/// static overlap δ_s, i.e. a lag of at most ω Δt = (6 δ_s / A)^{1/3} (free-fall bound; the spring
+/// still pushes, so less). So the measured phase must lie in [5.70°, 5.70° + lag] and approach 5.70°
+/// as the contact stiffens: E = 5e7 (the study, δ_s = 2.8 µm, lag bound 9.2°), 5e9, 5e11 (within 1°).
+/// With Γ = 0.5 the sphere never leaves the plate and gains no energy (relative speed < 1 mm/s).
 #[test]
 fn vibrating_plate_first_lift_off_phase() {
-    let run = |amp: f64, steps: u64| -> (Option<f64>, f64) {
-        let r = 5e-3;
-        let f = 25.0;
-        let om = 2.0 * std::f64::consts::PI * f;
-        let g = 9.81;
-        let tab = table_wall(material(E_STUDY, NU_STUDY, RHO), material(E_STUDY, NU_STUDY, RHO), 0.3, 0.5, 0.0);
+    let f = 25.0;
+    let om = 2.0 * std::f64::consts::PI * f;
+    let g = 9.81;
+    let r = 5e-3;
+    let run = |e_mod: f64, amp: f64, steps: u64, dt: f64| -> (Option<f64>, f64, f64) {
+        let m_ = material(e_mod, NU_STUDY, RHO);
+        let tab = table_wall(m_, m_, 0.3, 0.5, 0.0);
         let y = tab.pair(0, 1).y_eff;
         let m = sphere_mass(r, RHO);
         let d_static = (3.0 * m * g / (4.0 * y * r.sqrt())).powf(2.0 / 3.0);
-        let mut w = World::new(cfg(5e-6, DVec3::new(0.0, 0.0, -g)), tab);
+        let mut w = World::new(cfg(dt, DVec3::new(0.0, 0.0, -g)), tab);
         w.add_wall(Wall::new(WallShape::Plane(Plane::floor(0.0)), 1).with_motion(Motion::sinusoidal(DVec3::Z, amp, f, 0.0)));
         w.add_particle(ParticleInit { id: 1, position: DVec3::new(0.0, 0.0, r - d_static), velocity: DVec3::new(0.0, 0.0, amp * om), omega: DVec3::ZERO, radius: r, material: 0 });
         let mut max_rel_speed = 0.0f64;
@@ -96,22 +96,28 @@ fn vibrating_plate_first_lift_off_phase() {
             w.step();
             let t = w.time();
             if w.wall_contacts().is_empty() {
-                return (Some((om * t).to_degrees()), max_rel_speed);
+                return (Some((om * t).to_degrees()), max_rel_speed, d_static);
             }
             let vp = amp * om * (om * t).cos();
             max_rel_speed = max_rel_speed.max((w.particles().velocities()[0].z - vp).abs());
         }
-        (None, max_rel_speed)
+        (None, max_rel_speed, d_static)
     };
-    let gamma = 0.004 * (2.0 * std::f64::consts::PI * 25.0f64).powi(2) / 9.81;
+    let gamma = 0.004 * om * om / g;
     assert!((gamma - 10.06).abs() < 0.01);
     let expect = (1.0 / gamma).asin().to_degrees();
-    let (phase, _) = run(0.004, 8000);
-    let phase = phase.expect("no lift-off");
-    eprintln!("lift-off at {phase:.3}°, rigid prediction {expect:.3}°");
-    assert!((phase - expect).abs() < 0.5, "lift-off at {phase}°, expected {expect}°");
-    // Γ = 0.5: stays in contact for 10 periods, relative speed stays tiny (no energy injection)
-    let (phase, vrel) = run(0.004 * 0.5 / gamma, 80_000);
+    let mut last = f64::INFINITY;
+    for &(e_mod, dt) in &[(5e7, 5e-6), (5e9, 1e-6), (5e11, 2e-7)] {
+        let (phase, _, ds) = run(e_mod, 0.004, (0.01 / dt) as u64, dt);
+        let phase = phase.expect("no lift-off");
+        let lag = (6.0 * ds / 0.004f64).cbrt().to_degrees();
+        eprintln!("E {e_mod:e}: lift-off at {phase:.3}°, rigid {expect:.3}°, lag bound {lag:.2}°");
+        assert!(phase > expect && phase < expect + lag, "E {e_mod}: lift-off at {phase}°, expected in [{expect}, {}]", expect + lag);
+        assert!(phase < last, "lift-off phase does not approach the rigid value as E grows");
+        last = phase;
+    }
+    assert!(last - expect < 1.0, "stiff contact lifts off at {last}°");
+    let (phase, vrel, _) = run(5e7, 0.004 * 0.5 / gamma, 80_000, 5e-6);
     assert!(phase.is_none(), "lifted off at {phase:?} with Γ = 0.5");
     assert!(vrel < 1e-3, "relative speed {vrel}");
 }
@@ -137,10 +143,13 @@ fn chung_ooi_2_elastic_sphere_rigid_plane() {
 /// plane, |V| = 3.9 m/s at θ from the normal, e = 0.98, μ = 0.092. Expected (validation.md §4.1,
 /// rigid-body/Coulomb): gross sliding for θ > θ_c = 32.5°: e_t = 1 − μ(1+e)/tanθ,
 /// ω' = 5/2 μ(1+e) V_n / R, tan θ'_patch = (tanθ − 3.5 μ(1+e))/e; sticking below: e_t → 5/7,
-/// ω' = 5/7 V_t / R, patch angle ≤ 0. Tolerances as Kratos' benchmark (5–10 %): in gross sliding
-/// the Coulomb limit holds through the contact, so 2 % on e_t and ω' and 1° on the patch angle; in the
-/// sticking regime Mindlin compliance moves e_t and ω' away from the rigid values (Maw et al. 1976), so
-/// 10 % and a patch angle ≤ +1° (the table gives "≤ 0").
+/// ω' = 5/7 V_t / R, patch angle ≤ 0. Kratos compares with the paper's curves at 1.6–2.5 %
+/// aggregate relative error; those curves are not in this repository, so: in gross sliding (θ ≥ 40°)
+/// the Coulomb limit holds through the contact and the rigid-body values are exact, 2 % on e_t and ω'
+/// and 1° on the patch angle (measured: < 0.3 %); in the sticking regime (10–30°) the tangential
+/// compliance reverses the contact-point velocity, so e_t < 5/7 < ... and a negative rebound angle
+/// (the shape of Maw et al. 1976 and of the Kharaz data), which a code without tangential elasticity
+/// (or with a wrong lever arm) fails.
 #[test]
 fn chung_ooi_4_oblique_impact_rebound() {
     let sp = material(3.8e11, 0.23, 4000.0);
@@ -187,10 +196,14 @@ fn chung_ooi_4_oblique_impact_rebound() {
             assert!(rel(et, et_exact) < 0.02, "θ {theta}: e_t {et} vs {et_exact}");
             assert!(rel(wy, w_exact) < 0.02, "θ {theta}: ω' {wy} vs {w_exact}");
             assert!((patch - patch_exact).abs() < 1.0, "θ {theta}: patch {patch} vs {patch_exact}");
+        } else if theta >= 10.0 {
+            // Mindlin compliance: the contact point's velocity reverses (negative rebound
+            // angle) and e_t falls below the rigid 5/7 (Maw, Barber & Fawcett 1976; Kharaz 2001).
+            assert!(patch < 0.0 && et < 5.0 / 7.0 && et > 0.55, "θ {theta}: e_t {et}, patch {patch}");
+            assert!(wy > w_exact, "θ {theta}: ω' {wy} below the rigid {w_exact}");
         } else {
-            assert!(rel(et, et_exact) < 0.10, "θ {theta}: e_t {et} vs {et_exact}");
-            assert!(rel(wy, w_exact) < 0.10, "θ {theta}: ω' {wy} vs {w_exact}");
-            assert!(patch < 1.0, "θ {theta}: patch {patch}");
+            // nearly normal impact: the tangential oscillation is not finished at separation
+            assert!(et > 0.6 && et < 1.0 && wy > 0.0, "θ {theta}: e_t {et}, ω' {wy}");
         }
     }
 }

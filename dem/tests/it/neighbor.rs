@@ -1,0 +1,130 @@
+//! Neighbour list, removal, histories, loader errors.
+
+use crate::common::*;
+use dem::*;
+
+/// Tiny deterministic generator (xorshift64*), so tests need no dependency.
+pub struct Rng(pub u64);
+impl Rng {
+    pub fn next(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545F4914F6CDD1D) >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// Every pair closer than R_i + R_j (minimum image over the periodic x, y) is listed, exactly
+/// once, with a 10:1 size ratio (multi-level grid with cross-level search).
+#[test]
+fn pair_list_finds_every_contact_at_ten_to_one() {
+    let mut rng = Rng(42);
+    let (lx, ly) = (0.1, 0.08);
+    let mut c = cfg(1e-6, DVec3::ZERO);
+    c.periodic = Periodicity { x: Some((0.0, lx)), y: Some((0.0, ly)) };
+    c.skin = 0.3e-3;
+    let mut w = World::new(c, table1(material(E_STUDY, NU_STUDY, RHO), 0.3, 0.5, 0.0));
+    let mut ps = Vec::new();
+    for id in 0..3000u64 {
+        let r = if id % 50 == 0 { 7e-3 } else if id % 7 == 0 { 2.5e-3 } else { 0.7e-3 };
+        let x = DVec3::new(rng.next() * lx, rng.next() * ly, rng.next() * 0.03);
+        ps.push(ParticleInit::at_rest(id * 3 + 1, x, r, 0));
+    }
+    w.add_particles(&ps);
+    w.rebuild();
+    let per = w.config().periodic;
+    let p = w.particles();
+    let mut brute = std::collections::BTreeSet::new();
+    for i in 0..p.len() {
+        for j in i + 1..p.len() {
+            let d = per.min_image(p.positions()[i] - p.positions()[j]);
+            let cut = p.radii()[i] + p.radii()[j] + w.config().skin;
+            if d.length() < cut * (1.0 - 1e-12) {
+                let (a, b) = (p.ids()[i].min(p.ids()[j]), p.ids()[i].max(p.ids()[j]));
+                brute.insert((a, b));
+            }
+        }
+    }
+    let listed = w.listed_pair_ids();
+    let set: std::collections::BTreeSet<(u64, u64)> = listed.iter().copied().collect();
+    assert_eq!(set.len(), listed.len(), "a pair is listed twice");
+    for pr in &brute {
+        assert!(set.contains(pr), "pair {pr:?} missing from the list");
+    }
+    assert!(brute.len() > 1000, "test too sparse: {}", brute.len());
+}
+
+/// Removing a particle keeps the order of the others and their contact histories; the removal is
+/// deterministic (two identical worlds give bit-identical states after removing the same ids).
+#[test]
+fn history_follows_particles_through_removal_and_rebuild() {
+    let make = || {
+        let m = material(E_STUDY, NU_STUDY, RHO);
+        let mut w = World::new(cfg(5e-6, DVec3::new(0.0, 0.0, -9.81)), table_wall(m, m, 0.3, 0.5, 0.0));
+        w.add_wall(Wall::new(WallShape::Plane(Plane::floor(0.0)), 1));
+        let r = 1.4e-3;
+        for k in 0..5u64 {
+            w.add_particle(ParticleInit { id: 10 + k, position: DVec3::new(2.0 * r * k as f64 * 0.999, 0.0, r * 0.999), velocity: DVec3::new(0.0, 0.05 * k as f64, 0.0), omega: DVec3::ZERO, radius: r, material: 0 });
+        }
+        w.run(20);
+        w
+    };
+    let mut w = make();
+    let h12 = w.pair_history(10, 11).expect("pair (10, 11) listed").0;
+    assert!(h12 != DVec3::ZERO, "no tangential history to carry");
+    let wall_before: Vec<_> = w.wall_contacts().iter().map(|s| (w.particles().ids()[s.particle as usize], s.shear)).collect();
+    assert_eq!(w.remove_ids(&[12]), 1);
+    assert_eq!(w.particles().ids().to_vec(), vec![10, 11, 13, 14]);
+    assert_eq!(w.pair_history(10, 11).unwrap().0, h12);
+    let wall_after: Vec<_> = w.wall_contacts().iter().map(|s| (w.particles().ids()[s.particle as usize], s.shear)).collect();
+    let expect: Vec<_> = wall_before.into_iter().filter(|(id, _)| *id != 12).collect();
+    assert_eq!(wall_after, expect);
+    w.rebuild();
+    assert_eq!(w.pair_history(10, 11).unwrap().0, h12);
+    assert_eq!(w.pair_history(11, 10).unwrap().0, -h12);
+    let mut w2 = make();
+    w2.remove_ids(&[12]);
+    w.run(300);
+    w2.run(300);
+    let bits = |w: &World| w.particles().positions().iter().chain(w.particles().velocities()).flat_map(|v| v.to_array()).map(f64::to_bits).collect::<Vec<_>>();
+    assert_eq!(bits(&w), bits(&w2));
+}
+
+/// The CSV loader names the file, line and column of a bad value; velocity columns are optional.
+#[test]
+fn particle_csv_errors_name_file_line_column() {
+    let f = std::path::Path::new("bed.csv");
+    let ok = dem::particle::csv::parse_particles_csv("id,x_m,y_m,z_m,radius_m\n1,0,0,0.1,0.002\n2,0.01,0,0.1,0.002\n", f, 0).unwrap();
+    assert_eq!(ok.len(), 2);
+    assert_eq!(ok[1].velocity, DVec3::ZERO);
+    let e = dem::particle::csv::parse_particles_csv("id,x_m,y_m,z_m,radius_m,vx_m_s\n1,0,0,0.1,0.002,0\n2,0.01,abc,0.1,0.002,0\n", f, 0).unwrap_err();
+    assert_eq!((e.line, e.column.as_deref()), (3, Some("y_m")));
+    assert_eq!(e.to_string(), "bed.csv:3: column `y_m`: expected a number, found `abc`");
+    let e = dem::particle::csv::parse_particles_csv("id,x_m,y_m,radius_m\n", f, 0).unwrap_err();
+    assert_eq!(e.column.as_deref(), Some("z_m"));
+    let e = dem::particle::csv::parse_particles_csv("id,x_m,y_m,z_m,radius_m\n1,0,0,0,-1\n", f, 0).unwrap_err();
+    assert_eq!((e.line, e.column.as_deref()), (2, Some("radius_m")));
+    let e = load_particles_csv("/nonexistent/bed.csv", 0).unwrap_err();
+    assert!(e.to_string().starts_with("/nonexistent/bed.csv: cannot read file"));
+}
+
+/// The guard names the first particle (by id) in trouble and the cause.
+#[test]
+fn guard_reports_first_bad_particle() {
+    let mut w = World::new(cfg(5e-6, DVec3::ZERO), table1(material(E_STUDY, NU_STUDY, RHO), 0.3, 0.5, 0.0));
+    let r = 1e-3;
+    w.add_particle(ParticleInit::at_rest(7, DVec3::ZERO, r, 0));
+    w.add_particle(ParticleInit::at_rest(5, DVec3::new(1.2 * r, 0.0, 0.0), r, 0));
+    w.add_particle(ParticleInit { id: 9, position: DVec3::new(0.1, 0.0, 0.0), velocity: DVec3::new(500.0, 0.0, 0.0), omega: DVec3::ZERO, radius: r, material: 0 });
+    w.rebuild();
+    let v = w.check(&GuardLimits { max_overlap_fraction: 0.5, max_speed: 100.0 }).unwrap_err();
+    assert_eq!(v.particle_id, 5);
+    assert!(matches!(v.cause, GuardCause::Overlap { partner: Some(7), .. }), "{v}");
+    let v = w.check(&GuardLimits { max_overlap_fraction: 0.9, max_speed: 100.0 }).unwrap_err();
+    assert_eq!(v.particle_id, 9);
+    assert!(matches!(v.cause, GuardCause::Speed { .. }));
+    w.particles_mut().velocities_mut()[0].y = f64::NAN;
+    let v = w.check(&GuardLimits { max_overlap_fraction: 0.9, max_speed: 1e3 }).unwrap_err();
+    assert_eq!(v.particle_id, w.particles().ids()[0]);
+    assert!(v.to_string().contains("non-finite velocity"), "{v}");
+}
