@@ -9,6 +9,7 @@ pub mod check;
 pub mod cli;
 pub mod deck;
 pub mod error;
+pub mod feed;
 pub mod material;
 pub mod output;
 pub mod progress;

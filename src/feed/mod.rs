@@ -1,0 +1,226 @@
+//! The feeder: particles of each size class created in the feed box at the scene's mass rate.
+//!
+//! Exact in mass over time: class k has fed floor(r_k min(t, t_stop)) particles by time t,
+//! r_k = rate * fraction_k / m_k, so its fed mass differs from the scheduled rate * fraction_k *
+//! t by less than one particle, as long as the box has room. Positions are drawn uniformly in
+//! the box (shrunk by the radius, so a particle starts inside it) from a ChaCha8 stream seeded
+//! by the scene's seed; a position overlapping a particle already there is drawn again, up to
+//! [`MAX_TRIES`] times; a particle that cannot be placed waits for the next step (the feeder is
+//! then behind schedule, which [`Feeder::lag`] reports).
+
+use glam::DVec3;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::scene::model::Feed;
+
+/// Positions tried for one particle in one step before it waits for the next step.
+pub const MAX_TRIES: usize = 40;
+/// The ChaCha stream of the feeder (other random streams of a run use other numbers).
+pub const FEED_STREAM: u64 = 1;
+
+/// A particle the feeder creates, in the deck frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NewParticle {
+    pub id: u64,
+    pub class: u16,
+    pub position_m: DVec3,
+    pub velocity_m_s: DVec3,
+    pub radius_m: f64,
+    pub mass_kg: f64,
+}
+
+#[derive(Debug, Clone)]
+struct Class {
+    per_s: f64,
+    radius_m: f64,
+    mass_kg: f64,
+}
+
+#[derive(Debug, Clone)]
+pub struct Feeder {
+    classes: Vec<Class>,
+    fed: Vec<u64>,
+    box_min: DVec3,
+    box_max: DVec3,
+    velocity: DVec3,
+    stop_s: f64,
+    next_id: u64,
+    rng: ChaCha8Rng,
+}
+
+impl Feeder {
+    /// A feeder for `feed`; ids start at `first_id`.
+    pub fn new(feed: &Feed, seed: u64, first_id: u64) -> Self {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        rng.set_stream(FEED_STREAM);
+        Feeder {
+            classes: feed
+                .classes
+                .iter()
+                .map(|c| Class { per_s: c.particles_per_s, radius_m: c.radius_m, mass_kg: c.particle_mass_kg })
+                .collect(),
+            fed: vec![0; feed.classes.len()],
+            box_min: DVec3::from(feed.box_min_m),
+            box_max: DVec3::from(feed.box_max_m),
+            velocity: DVec3::from(feed.initial_velocity_m_s),
+            stop_s: feed.stop_s,
+            next_id: first_id,
+            rng,
+        }
+    }
+
+    /// Particles of `class` scheduled by time `t`.
+    pub fn scheduled(&self, class: usize, t: f64) -> u64 {
+        (self.classes[class].per_s * t.min(self.stop_s).max(0.0)).floor() as u64
+    }
+
+    /// Particles fed so far, per class.
+    pub fn fed(&self) -> &[u64] {
+        &self.fed
+    }
+
+    /// Largest number of particles of one class that the feeder is behind schedule at `t`.
+    pub fn lag(&self, t: f64) -> u64 {
+        (0..self.classes.len()).map(|k| self.scheduled(k, t).saturating_sub(self.fed[k])).max().unwrap_or(0)
+    }
+
+    /// Creates the particles due at time `t`, class by class in class order. `occupied(p, r)`
+    /// tells whether a sphere at `p` of radius `r` would overlap a particle already there
+    /// (including those created earlier in this call, which are passed to `created`).
+    pub fn feed(&mut self, t: f64, mut occupied: impl FnMut(DVec3, f64) -> bool, mut created: impl FnMut(NewParticle)) {
+        for k in 0..self.classes.len() {
+            let due = self.scheduled(k, t).saturating_sub(self.fed[k]);
+            for _ in 0..due {
+                let Some(position) = self.draw_position(k, &mut occupied) else { break };
+                let class = &self.classes[k];
+                let particle = NewParticle {
+                    id: self.next_id,
+                    class: k as u16,
+                    position_m: position,
+                    velocity_m_s: self.velocity,
+                    radius_m: class.radius_m,
+                    mass_kg: class.mass_kg,
+                };
+                self.next_id += 1;
+                self.fed[k] += 1;
+                created(particle);
+            }
+        }
+    }
+
+    fn draw_position(&mut self, k: usize, occupied: &mut impl FnMut(DVec3, f64) -> bool) -> Option<DVec3> {
+        let r = self.classes[k].radius_m;
+        let lo = self.box_min + DVec3::splat(r);
+        let hi = self.box_max - DVec3::splat(r);
+        for _ in 0..MAX_TRIES {
+            let u = DVec3::new(self.rng.random::<f64>(), self.rng.random::<f64>(), self.rng.random::<f64>());
+            let p = lo + (hi - lo).max(DVec3::ZERO) * u;
+            if !occupied(p, r) {
+                return Some(p);
+            }
+        }
+        None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::model::SizeClass;
+    use crate::scene::raw::ParticleShape;
+
+    fn feed() -> Feed {
+        let class = |size_m: f64, fraction: f64| {
+            let radius_m = size_m / 2.0;
+            let particle_mass_kg = 2700.0 * 4.0 / 3.0 * std::f64::consts::PI * radius_m.powi(3);
+            SizeClass {
+                size_m,
+                mass_fraction: fraction,
+                shape: ParticleShape::Sphere,
+                radius_m,
+                particle_mass_kg,
+                particles_per_s: 1.0 * fraction / particle_mass_kg,
+            }
+        };
+        Feed {
+            material: 0,
+            mass_rate_kg_s: 1.0,
+            classes: vec![class(0.012, 0.4), class(0.006, 0.6)],
+            box_min_m: [0.0, 0.0, 0.02],
+            box_max_m: [0.1, 0.1, 0.08],
+            initial_velocity_m_s: [0.0, 0.0, -0.5],
+            stop_s: 10.0,
+        }
+    }
+
+    /// With room in the box, the mass fed of each class lags rate x fraction x t by less than
+    /// one particle at every step, and ids are unique and consecutive.
+    #[test]
+    fn feed_is_exact_in_mass_within_one_particle() {
+        let f = feed();
+        let mut feeder = Feeder::new(&f, 42, 1);
+        let dt = 5e-6;
+        let mut mass = [0.0f64; 2];
+        let mut ids = Vec::new();
+        for step in 1..=40_000u64 {
+            let t = step as f64 * dt;
+            feeder.feed(
+                t,
+                |_, _| false,
+                |p| {
+                    mass[p.class as usize] += p.mass_kg;
+                    ids.push(p.id);
+                },
+            );
+            for (k, class) in f.classes.iter().enumerate() {
+                let target = f.mass_rate_kg_s * class.mass_fraction * t;
+                assert!(mass[k] <= target + 1e-12 && target - mass[k] < class.particle_mass_kg, "class {k} at {t}");
+            }
+        }
+        // 0.2 s at 1 kg/s: 0.4 * 0.2 / 2.443e-3 kg = 32.7 -> 32 coarse particles,
+        // 0.6 * 0.2 / 3.054e-4 kg = 392.9 -> 392 fine ones
+        assert_eq!(feeder.fed(), &[32, 392]);
+        assert_eq!(ids, (1..=424).collect::<Vec<_>>());
+        assert_eq!(feeder.lag(0.2), 0);
+    }
+
+    #[test]
+    fn positions_are_inside_the_box_and_deterministic() {
+        let f = feed();
+        let run = || {
+            let mut feeder = Feeder::new(&f, 7, 100);
+            let mut out = Vec::new();
+            feeder.feed(0.05, |_, _| false, |p| out.push(p));
+            out
+        };
+        let a = run();
+        assert_eq!(a, run());
+        for p in &a {
+            let lo = DVec3::from(f.box_min_m) + DVec3::splat(p.radius_m);
+            let hi = DVec3::from(f.box_max_m) - DVec3::splat(p.radius_m);
+            assert!(p.position_m.cmpge(lo).all() && p.position_m.cmple(hi).all(), "{p:?}");
+        }
+        let other_seed = {
+            let mut feeder = Feeder::new(&f, 8, 100);
+            let mut out = Vec::new();
+            feeder.feed(0.05, |_, _| false, |p| out.push(p));
+            out
+        };
+        assert_ne!(a[0].position_m, other_seed[0].position_m);
+    }
+
+    #[test]
+    fn a_full_box_makes_the_feeder_wait_and_report_its_lag() {
+        let f = feed();
+        let mut feeder = Feeder::new(&f, 1, 1);
+        let mut created = 0;
+        feeder.feed(0.01, |_, _| true, |_| created += 1);
+        assert_eq!(created, 0);
+        // 0.6 * 0.01 / 3.054e-4 = 19.6 -> 19 fine particles are due
+        assert_eq!(feeder.lag(0.01), 19);
+        feeder.feed(0.01, |_, _| false, |_| created += 1);
+        assert_eq!(feeder.lag(0.01), 0);
+        assert_eq!(created, 19 + 1);
+    }
+}
