@@ -1,1 +1,1 @@
-
+pub fn touch() -> polars::prelude::DataFrame { polars::prelude::DataFrame::empty() }
