@@ -46,12 +46,37 @@ const REPLACEMENTS: &[&str] = &[
 /// One mutation of a line-based YAML text.
 #[derive(Debug, Clone)]
 enum Mutation {
-    ReplaceValue { line: usize, with: usize },
-    DeleteLine { line: usize },
-    DuplicateLine { line: usize },
-    Indent { line: usize, by: usize },
-    Truncate { at: usize },
-    InsertByte { at: usize, byte: u8 },
+    ReplaceValue {
+        line: usize,
+        with: usize,
+    },
+    DeleteLine {
+        line: usize,
+    },
+    DuplicateLine {
+        line: usize,
+    },
+    Indent {
+        line: usize,
+        by: usize,
+    },
+    Truncate {
+        at: usize,
+    },
+    InsertByte {
+        at: usize,
+        byte: u8,
+    },
+    /// A value replaced by `depth` nested flow sequences.
+    DeepNesting {
+        line: usize,
+        depth: usize,
+    },
+    /// A value replaced by a flow sequence of `len` numbers.
+    HugeArray {
+        line: usize,
+        len: usize,
+    },
 }
 
 fn mutation() -> impl Strategy<Value = Mutation> {
@@ -62,6 +87,10 @@ fn mutation() -> impl Strategy<Value = Mutation> {
         (any::<usize>(), 1..5usize).prop_map(|(line, by)| Mutation::Indent { line, by }),
         any::<usize>().prop_map(|at| Mutation::Truncate { at }),
         (any::<usize>(), any::<u8>()).prop_map(|(at, byte)| Mutation::InsertByte { at, byte }),
+        (any::<usize>(), prop_oneof![Just(100usize), Just(5_000), Just(100_000)])
+            .prop_map(|(line, depth)| Mutation::DeepNesting { line, depth }),
+        (any::<usize>(), prop_oneof![Just(1_000usize), Just(200_000)])
+            .prop_map(|(line, len)| Mutation::HugeArray { line, len }),
     ]
 }
 
@@ -93,6 +122,23 @@ fn apply(text: &str, m: &Mutation) -> String {
             let cut = (0..=cut).rev().find(|c| joined.is_char_boundary(*c)).unwrap_or(0);
             return joined[..cut].to_string();
         }
+        Mutation::DeepNesting { line, depth } => {
+            let l = &mut lines[line % n];
+            if let Some(colon) = l.find(": ") {
+                l.truncate(colon + 2);
+                l.push_str(&"[".repeat(*depth));
+                l.push_str(&"]".repeat(*depth));
+            }
+        }
+        Mutation::HugeArray { line, len } => {
+            let l = &mut lines[line % n];
+            if let Some(colon) = l.find(": ") {
+                l.truncate(colon + 2);
+                l.push('[');
+                l.push_str(&vec!["1.5"; *len].join(", "));
+                l.push(']');
+            }
+        }
         Mutation::InsertByte { at, byte } => {
             let mut bytes = lines.join("\n").into_bytes();
             let at = at % (bytes.len() + 1);
@@ -104,7 +150,7 @@ fn apply(text: &str, m: &Mutation) -> String {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 400, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 300, failure_persistence: None, ..ProptestConfig::default() })]
 
     #[test]
     fn mutated_scenes_resolve_or_give_input_errors(which in 0..4usize, ms in prop::collection::vec(mutation(), 1..4)) {
