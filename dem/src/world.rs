@@ -6,10 +6,11 @@
 //! 2. neighbour rebuild if a particle moved more than skin/2 (or particles were added or
 //!    removed): wrap positions, bin in the multi-level grid, sort particles by (level, cell),
 //!    build the half pair list, carry contact histories over;
-//! 3. pair forces. One thread: each pair adds its force and torques straight to its two
-//!    particles, in pair order. Several threads: each pair writes its own slot (parallel over
-//!    pair chunks), then each particle sums the slots of its pairs **in pair order** — the
-//!    same additions in the same order as the one-thread path, hence bit-identical results;
+//! 3. pair forces, in groups (pairs inside an x-slab of the domain, on the boundary of two
+//!    slabs, or farther apart) run in a fixed sequence of phases; groups of one phase touch
+//!    disjoint particles and run in parallel, each pair adding its force and torques straight to
+//!    its two particles. Every particle gets its contributions in the same order on any number
+//!    of threads, hence bit-identical results ([`crate::neighbor::blocks`]);
 //! 4. per particle (parallel): wall contacts (in wall, then feature-key order), gravity,
 //!    second half kick.
 //!
@@ -19,18 +20,18 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
-use crate::contact::{self, ContactModel, MaterialTable, PairForce, RollingModel, ROLL_CDT, ROLL_EPSD2, ROLL_NONE};
+use crate::contact::{self, ContactModel, MaterialTable, RollingModel, ROLL_CDT, ROLL_EPSD2, ROLL_NONE};
 use crate::guard::{GuardCause, GuardLimits, GuardViolation};
 use crate::integrate::velocity_verlet;
 use crate::neighbor::pair_list::BuildInput;
-use crate::neighbor::{Carried, MultiLevelGrid, Pair, PairList, Periodicity};
+use crate::neighbor::{Blocks, Carried, MultiLevelGrid, Pair, PairList, Periodicity};
 use crate::particle::{ParticleInit, ParticleSet};
 use crate::wall::{Wall, WallContact};
 
 /// Particles per chunk of the per-particle passes (fixed: results do not depend on it).
 const PCHUNK: usize = 512;
-/// Pairs per chunk of the parallel pair pass.
-const KCHUNK: usize = 2048;
+/// Fewest pairs for which the pair phases run in parallel.
+const PAR_MIN_PAIRS: usize = 4096;
 
 /// Settings of a world.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -95,10 +96,12 @@ struct Neighbors {
     x_build: Vec<DVec3>,
     perm: Vec<u32>,
     inv: Vec<u32>,
+    perm2: Vec<u32>,
+    blocks: Blocks,
+    block_of: Vec<u16>,
     carried: Vec<Carried>,
     /// The list matches the particles (no add/remove since the last build).
     valid: bool,
-    incidence: bool,
     builds: u64,
 }
 
@@ -122,7 +125,6 @@ pub struct World {
     nb: Neighbors,
     wall_hist: Vec<WallState>,
     scratch: Vec<ChunkScratch>,
-    slots: Vec<PairForce>,
     step: u64,
     forces_ready: bool,
     shifts: [DVec3; 9],
@@ -150,7 +152,6 @@ impl World {
             nb: Neighbors::default(),
             wall_hist: Vec::new(),
             scratch: Vec::new(),
-            slots: Vec::new(),
             step: 0,
             forces_ready: false,
             fric,
@@ -396,26 +397,54 @@ impl World {
             *x = per.wrap(*x);
         }
         let n = self.particles.len();
+        let skin = self.cfg.skin;
         let nb = &mut self.nb;
-        nb.grid.bin(&self.particles.position, &self.particles.radius, self.cfg.skin, &per, &mut nb.perm);
-        let identity = nb.perm.iter().enumerate().all(|(k, &p)| k as u32 == p);
+        let r_max = self.particles.radius.iter().fold(0.0f64, |m, &r| m.max(r));
+        nb.blocks = Blocks::plan(&self.particles.position, 2.0 * r_max + skin, &per);
+        nb.grid.bin(&self.particles.position, &self.particles.radius, skin, &per, &mut nb.perm);
+        nb.block_of.clear();
+        nb.block_of.extend(self.particles.position.iter().map(|&x| nb.blocks.block_of(x)));
         if self.cfg.sort_particles {
-            nb.grid.apply_sort();
-        }
-        if self.cfg.sort_particles && !identity {
-            self.particles.permute(&nb.perm);
+            // Final order: by block, then (level, cell) as binned — stable counting sort of the
+            // grid order by block. Blocks become contiguous index ranges.
+            let nbk = nb.blocks.n;
+            let mut start = vec![0usize; nbk + 1];
+            for &b in &nb.block_of {
+                start[b as usize + 1] += 1;
+            }
+            for k in 0..nbk {
+                start[k + 1] += start[k];
+            }
+            nb.perm2.clear();
+            nb.perm2.resize(n, 0);
+            for &old in &nb.perm {
+                let b = nb.block_of[old as usize] as usize;
+                nb.perm2[start[b]] = old;
+                start[b] += 1;
+            }
             nb.inv.resize(n, 0);
-            for (k, &p) in nb.perm.iter().enumerate() {
+            for (k, &p) in nb.perm2.iter().enumerate() {
                 nb.inv[p as usize] = k as u32;
             }
-            for c in &mut nb.carried {
-                c.a = nb.inv[c.a as usize];
-                c.b = nb.inv[c.b as usize];
+            let identity = nb.perm2.iter().enumerate().all(|(k, &p)| k as u32 == p);
+            if !identity {
+                self.particles.permute(&nb.perm2);
+                let bo: Vec<u16> = nb.perm2.iter().map(|&o| nb.block_of[o as usize]).collect();
+                nb.block_of = bo;
+                for c in &mut nb.carried {
+                    c.a = nb.inv[c.a as usize];
+                    c.b = nb.inv[c.b as usize];
+                }
+                for w in &mut self.wall_hist {
+                    w.particle = nb.inv[w.particle as usize];
+                }
+                self.wall_hist.sort_unstable_by_key(|w| (w.particle, w.wall, w.feature));
             }
-            for w in &mut self.wall_hist {
-                w.particle = nb.inv[w.particle as usize];
-            }
-            self.wall_hist.sort_unstable_by_key(|w| (w.particle, w.wall, w.feature));
+            nb.grid.remap(&nb.inv);
+        } else {
+            nb.inv.clear();
+            nb.inv.extend(0..n as u32);
+            nb.grid.remap(&nb.inv);
         }
         let p = &self.particles;
         let inp = BuildInput {
@@ -425,14 +454,14 @@ impl World {
             id: &p.id,
             material: &p.material,
             n_materials: self.materials.len(),
+            block: &nb.block_of,
         };
-        nb.list.build(&nb.grid, &inp, self.cfg.skin, &per);
+        nb.list.build(&nb.grid, &inp, skin, &per, &nb.blocks);
         nb.list.attach_history(&nb.carried, n);
         nb.carried.clear();
         nb.x_build.clear();
         nb.x_build.extend_from_slice(&p.position);
         nb.valid = true;
-        nb.incidence = false;
         nb.builds += 1;
     }
 
@@ -459,56 +488,53 @@ impl World {
             w.set_time(t);
         }
         let saved = if update { None } else { Some((self.nb.list.shear.clone(), self.nb.list.roll.clone())) };
+        assert!(self.nb.valid && self.nb.x_build.len() == self.particles.len(), "pair list out of date");
+        debug_assert!(self.nb.list.pairs.iter().all(|p| (p.a as usize) < self.particles.len() && (p.b as usize) < self.particles.len()));
         let threads = rayon::current_num_threads();
-        // Path choice by size and thread count only: both paths add the same terms in the
-        // same order, so the results are bit-identical whichever is taken.
-        let par = threads > 1 && self.nb.list.pairs.len() > KCHUNK;
+        // Path choice by size and thread count only: both paths run the same groups in the
+        // same order per particle (see `neighbor::blocks`), so results are bit-identical.
+        let par = threads > 1 && self.nb.list.pairs.len() > PAR_MIN_PAIRS;
         let par_particles = threads > 1 && self.particles.len() > PCHUNK;
         let dt = self.cfg.dt;
-        let coeffs = self.materials.coeffs();
-        let shifts = &self.shifts;
         {
             let p = &mut self.particles;
-            let (x, v, w, rad) = (&p.position, &p.velocity, &p.omega, &p.radius);
+            p.force.fill(DVec3::ZERO);
+            p.torque.fill(DVec3::ZERO);
             let list = &mut self.nb.list;
-            if par {
-                if !self.nb.incidence {
-                    list.build_incidence(p.id.len());
-                    self.nb.incidence = true;
-                }
-                self.slots.resize(list.pairs.len(), PairForce::default());
-                (list.pairs.par_chunks(KCHUNK), list.shear.par_chunks_mut(KCHUNK), list.roll.par_chunks_mut(KCHUNK), self.slots.par_chunks_mut(KCHUNK))
-                    .into_par_iter()
-                    .for_each(|(pairs, shear, roll, slots)| {
-                        for k in 0..pairs.len() {
-                            slots[k] = pair_eval::<F, R, C>(&pairs[k], x, v, w, rad, coeffs, shifts, dt, &mut shear[k], &mut roll[k])
-                                .unwrap_or_default();
-                        }
-                    });
-            } else {
-                let (force, torque) = (&mut p.force, &mut p.torque);
-                force.fill(DVec3::ZERO);
-                torque.fill(DVec3::ZERO);
-                for k in 0..list.pairs.len() {
-                    let pr = &list.pairs[k];
-                    if let Some(pf) = pair_eval::<F, R, C>(pr, x, v, w, rad, coeffs, shifts, dt, &mut list.shear[k], &mut list.roll[k]) {
-                        let (a, b) = (pr.a as usize, pr.b as usize);
-                        force[a] += pf.force;
-                        force[b] -= pf.force;
-                        torque[a] += pf.torque_i;
-                        torque[b] += pf.torque_j;
+            let ctx = PairCtx {
+                x: &p.position,
+                v: &p.velocity,
+                w: &p.omega,
+                rad: &p.radius,
+                coeffs: self.materials.coeffs(),
+                shifts: &self.shifts,
+                dt,
+                force: SendPtr(p.force.as_mut_ptr()),
+                torque: SendPtr(p.torque.as_mut_ptr()),
+                pairs: &list.pairs,
+                shear: SendPtr(list.shear.as_mut_ptr()),
+                roll: SendPtr(list.roll.as_mut_ptr()),
+                group_start: &list.group_start,
+            };
+            let phases = self.nb.blocks.phases();
+            for (k, ph) in phases.into_iter().enumerate() {
+                // SAFETY: groups of one phase touch disjoint particles and disjoint pair ranges
+                // (neighbor::blocks); phases run one after the other.
+                if par && k < 3 && ph.len() > 1 {
+                    ph.into_par_iter().for_each(|g| unsafe { ctx.run_group::<F, R, C>(g) });
+                } else {
+                    for g in ph {
+                        unsafe { ctx.run_group::<F, R, C>(g) };
                     }
                 }
             }
         }
-        // Per-particle pass: gather, walls, gravity, final kick.
+        // Per-particle pass: walls, gravity, final kick.
         let nchunks = self.ensure_scratch();
         let p = &mut self.particles;
         let (x, rad, mass, inv_mass, inv_inertia, mat) = (&p.position, &p.radius, &p.mass, &p.inv_mass, &p.inv_inertia, &p.material);
         let walls = &self.walls;
         let old_hist = &self.wall_hist;
-        let slots = &self.slots;
-        let list = &self.nb.list;
         let materials = &self.materials;
         let gravity = self.cfg.gravity;
         let body = |c: usize, force: &mut [DVec3], torque: &mut [DVec3], vel: &mut [DVec3], om: &mut [DVec3], sc: &mut ChunkScratch| {
@@ -517,27 +543,10 @@ impl World {
                 let mut cur = old_hist.partition_point(|h| (h.particle as usize) < base);
                 for l in 0..force.len() {
                     let i = base + l;
-                    let (mut f, mut tq) = if par {
-                        let mut f = DVec3::ZERO;
-                        let mut tq = DVec3::ZERO;
-                        for &e in &list.inc[list.inc_start[i] as usize..list.inc_start[i + 1] as usize] {
-                            let s = &slots[(e >> 1) as usize];
-                            if e & 1 == 0 {
-                                f += s.force;
-                                tq += s.torque_i;
-                            } else {
-                                f -= s.force;
-                                tq += s.torque_j;
-                            }
-                        }
-                        (f, tq)
-                    } else {
-                        (force[l], torque[l])
-                    };
+                    let (mut f, mut tq) = (force[l], torque[l]);
                     for (wi, wall) in walls.iter().enumerate() {
                         sc.contacts.clear();
-                        wall.contacts(x[i], rad[i], &mut sc.contacts);
-                        if sc.contacts.is_empty() {
+                        if !wall.contacts_fast(x[i], rad[i], &mut sc.contacts) {
                             continue;
                         }
                         let cf = materials.pair(mat[i], wall.material);
@@ -661,51 +670,106 @@ impl World {
     }
 }
 
-/// Evaluate one listed pair; `None` (and history reset) when not touching.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn pair_eval<const F: bool, const R: u8, const C: bool>(
-    pr: &Pair,
-    x: &[DVec3],
-    v: &[DVec3],
-    w: &[DVec3],
-    rad: &[f64],
-    coeffs: &[contact::PairCoeffs],
-    shifts: &[DVec3; 9],
+#[derive(Clone, Copy)]
+struct SendPtr<T>(*mut T);
+// SAFETY: used only for disjoint writes, see `PairCtx::run_group`.
+unsafe impl<T> Send for SendPtr<T> {}
+unsafe impl<T> Sync for SendPtr<T> {}
+
+/// Everything the pair kernel reads, and raw pointers to what it writes.
+struct PairCtx<'a> {
+    x: &'a [DVec3],
+    v: &'a [DVec3],
+    w: &'a [DVec3],
+    rad: &'a [f64],
+    coeffs: &'a [contact::PairCoeffs],
+    shifts: &'a [DVec3; 9],
     dt: f64,
-    shear: &mut DVec3,
-    roll: &mut DVec3,
-) -> Option<PairForce> {
-    let (a, b) = (pr.a as usize, pr.b as usize);
-    let d = x[a] - x[b] + shifts[pr.shift as usize];
-    let (ra, rb) = (rad[a], rad[b]);
-    let radsum = ra + rb;
-    let rsq = d.length_squared();
-    if rsq >= radsum * radsum {
-        if F {
-            *shear = DVec3::ZERO;
+    force: SendPtr<DVec3>,
+    torque: SendPtr<DVec3>,
+    pairs: &'a [Pair],
+    shear: SendPtr<DVec3>,
+    roll: SendPtr<DVec3>,
+    group_start: &'a [usize],
+}
+
+/// Pairs handled per batch: first a cheap distance pass that compacts the touching pairs
+/// (no unpredictable branch), then the contact law on those only.
+const BATCH: usize = 64;
+
+impl PairCtx<'_> {
+    /// Forces of the pairs of group `g`, added straight into their particles.
+    ///
+    /// # Safety
+    /// No other thread may at the same time run a group sharing a particle or a pair with `g`
+    /// (guaranteed for groups of one phase, see `neighbor::blocks`); all pair indices are
+    /// < the particle count (the list is rebuilt whenever it changes).
+    #[inline(never)]
+    unsafe fn run_group<const F: bool, const R: u8, const C: bool>(&self, g: usize) {
+        let (s, e) = (self.group_start[g], self.group_start[g + 1]);
+        let (x, rad) = (self.x, self.rad);
+        let mut idx = [0u8; BATCH];
+        let mut dd = [DVec3::ZERO; BATCH];
+        let mut rr = [0.0f64; BATCH];
+        let mut base = s;
+        while base < e {
+            let m = BATCH.min(e - base);
+            let mut nt = 0usize;
+            for j in 0..m {
+                let k = base + j;
+                unsafe {
+                    let pr = self.pairs.get_unchecked(k);
+                    let (a, b) = (pr.a as usize, pr.b as usize);
+                    let d = *x.get_unchecked(a) - *x.get_unchecked(b) + *self.shifts.get_unchecked(pr.shift as usize);
+                    let radsum = *rad.get_unchecked(a) + *rad.get_unchecked(b);
+                    let rsq = d.length_squared();
+                    let touch = rsq < radsum * radsum;
+                    *dd.get_unchecked_mut(nt) = d;
+                    *rr.get_unchecked_mut(nt) = rsq;
+                    *idx.get_unchecked_mut(nt) = j as u8;
+                    nt += touch as usize;
+                    if F {
+                        let sh = &mut *self.shear.0.add(k);
+                        *sh = if touch { *sh } else { DVec3::ZERO };
+                    }
+                    if R == ROLL_EPSD2 {
+                        let ro = &mut *self.roll.0.add(k);
+                        *ro = if touch { *ro } else { DVec3::ZERO };
+                    }
+                }
+            }
+            for t in 0..nt {
+                unsafe {
+                    let k = base + *idx.get_unchecked(t) as usize;
+                    let pr = self.pairs.get_unchecked(k);
+                    let (a, b) = (pr.a as usize, pr.b as usize);
+                    let d = *dd.get_unchecked(t);
+                    let r = rr.get_unchecked(t).sqrt();
+                    let (ra, rb) = (*rad.get_unchecked(a), *rad.get_unchecked(b));
+                    let en = d * (1.0 / r);
+                    let delta = ra + rb - r;
+                    let pf = contact::pair_contact::<F, R, C>(
+                        self.coeffs.get_unchecked(pr.coeff as usize),
+                        en,
+                        delta,
+                        ra,
+                        rb,
+                        pr.r_eff,
+                        pr.m_eff,
+                        *self.v.get_unchecked(a) - *self.v.get_unchecked(b),
+                        *self.w.get_unchecked(a),
+                        *self.w.get_unchecked(b),
+                        self.dt,
+                        &mut *self.shear.0.add(k),
+                        &mut *self.roll.0.add(k),
+                    );
+                    *self.force.0.add(a) += pf.force;
+                    *self.force.0.add(b) -= pf.force;
+                    *self.torque.0.add(a) += pf.torque_i;
+                    *self.torque.0.add(b) += pf.torque_j;
+                }
+            }
+            base += m;
         }
-        if R == ROLL_EPSD2 {
-            *roll = DVec3::ZERO;
-        }
-        return None;
     }
-    let r = rsq.sqrt();
-    let en = d * (1.0 / r);
-    let delta = radsum - r;
-    Some(contact::pair_contact::<F, R, C>(
-        &coeffs[pr.coeff as usize],
-        en,
-        delta,
-        ra,
-        rb,
-        pr.r_eff,
-        pr.m_eff,
-        v[a] - v[b],
-        w[a],
-        w[b],
-        dt,
-        shear,
-        roll,
-    ))
 }

@@ -12,11 +12,13 @@
 //!   is found again after a rebuild by matching (a, b) through the old→new index map, with
 //!   per-particle buckets (O(pairs), no hashing, deterministic).
 
+pub mod blocks;
 pub mod multilevel_grid;
 pub mod pair_list;
 
 use glam::DVec3;
 
+pub use blocks::Blocks;
 pub use multilevel_grid::MultiLevelGrid;
 pub use pair_list::{Carried, Pair, PairList};
 

@@ -165,13 +165,15 @@ impl MultiLevelGrid {
         self.order.extend_from_slice(perm);
     }
 
-    /// The caller has reordered the particles by the permutation of the last [`Self::bin`]:
-    /// cell slots are now particle indices.
-    pub fn apply_sort(&mut self) {
-        self.level_of.clear();
-        self.level_of.extend(self.order.iter().map(|&i| self.level_tmp[i as usize]));
-        for (k, o) in self.order.iter_mut().enumerate() {
-            *o = k as u32;
+    /// The caller has reordered the particles: old index `o` is now `inv[o]` (indices of the
+    /// last [`Self::bin`] are old indices).
+    pub fn remap(&mut self, inv: &[u32]) {
+        for o in self.order.iter_mut() {
+            *o = inv[*o as usize];
+        }
+        self.level_of.resize(self.level_tmp.len(), 0);
+        for (old, &l) in self.level_tmp.iter().enumerate() {
+            self.level_of[inv[old] as usize] = l;
         }
     }
 

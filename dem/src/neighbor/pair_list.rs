@@ -9,7 +9,7 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::{MultiLevelGrid, Periodicity};
+use super::{Blocks, MultiLevelGrid, Periodicity};
 
 /// One listed pair. `d = x[a] − x[b] + shift[shift_code]`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -51,12 +51,10 @@ pub struct PairList {
     pub shear: Vec<DVec3>,
     /// Rolling history per pair.
     pub roll: Vec<DVec3>,
-    /// Incidence lists for the deterministic parallel gather: particle p's contributions are
-    /// `inc[inc_start[p]..inc_start[p+1]]`, each `(k << 1) | (p is b)`, in increasing pair k.
-    pub inc_start: Vec<u32>,
-    /// See `inc_start`.
-    pub inc: Vec<u32>,
+    /// Pairs of group g (see [`Blocks`]) are `group_start[g]..group_start[g+1]`.
+    pub group_start: Vec<usize>,
     chunk_out: Vec<Vec<Pair>>,
+    tmp: Vec<Pair>,
 }
 
 /// Particle columns the builder needs (sorted order).
@@ -73,13 +71,16 @@ pub struct BuildInput<'a> {
     pub material: &'a [u16],
     /// Number of materials (pair constant index = mi * n + mj).
     pub n_materials: usize,
+    /// Block of each particle.
+    pub block: &'a [u16],
 }
 
 const BUILD_CHUNK: usize = 1024;
 
 impl PairList {
     /// Build the pairs within `R_a + R_b + skin`.
-    pub fn build(&mut self, grid: &MultiLevelGrid, inp: &BuildInput<'_>, skin: f64, per: &Periodicity) {
+    /// Pairs are grouped by [`Blocks::group`] (stable: generation order within a group).
+    pub fn build(&mut self, grid: &MultiLevelGrid, inp: &BuildInput<'_>, skin: f64, per: &Periodicity, blocks: &Blocks) {
         let n = inp.pos.len();
         let shifts = per.shift_table();
         let nchunks = n.div_ceil(BUILD_CHUNK);
@@ -108,16 +109,33 @@ impl PairList {
                 });
             }
         });
-        self.pairs.clear();
+        self.tmp.clear();
         for c in &self.chunk_out {
-            self.pairs.extend_from_slice(c);
+            self.tmp.extend_from_slice(c);
+        }
+        // Stable counting sort by group.
+        let ng = blocks.n_groups();
+        let group = |p: &Pair| blocks.group(inp.block[p.a as usize], inp.block[p.b as usize]);
+        self.group_start.clear();
+        self.group_start.resize(ng + 1, 0);
+        for p in &self.tmp {
+            self.group_start[group(p) + 1] += 1;
+        }
+        for g in 0..ng {
+            self.group_start[g + 1] += self.group_start[g];
+        }
+        let mut fill: Vec<usize> = self.group_start[..ng].to_vec();
+        self.pairs.clear();
+        self.pairs.resize(self.tmp.len(), Pair::default());
+        for p in &self.tmp {
+            let g = group(p);
+            self.pairs[fill[g]] = *p;
+            fill[g] += 1;
         }
         self.shear.clear();
         self.shear.resize(self.pairs.len(), DVec3::ZERO);
         self.roll.clear();
         self.roll.resize(self.pairs.len(), DVec3::ZERO);
-        self.inc_start.clear();
-        self.inc.clear();
     }
 
     /// Pairs with a non-zero history, in the current numbering.
@@ -161,29 +179,6 @@ impl PairList {
                     break;
                 }
             }
-        }
-    }
-
-    /// Build the incidence lists used by the parallel gather.
-    pub fn build_incidence(&mut self, n: usize) {
-        self.inc_start.clear();
-        self.inc_start.resize(n + 1, 0);
-        for p in &self.pairs {
-            self.inc_start[p.a as usize + 1] += 1;
-            self.inc_start[p.b as usize + 1] += 1;
-        }
-        for i in 0..n {
-            self.inc_start[i + 1] += self.inc_start[i];
-        }
-        self.inc.clear();
-        self.inc.resize(2 * self.pairs.len(), 0);
-        let mut fill: Vec<u32> = self.inc_start[..n].to_vec();
-        for (k, p) in self.pairs.iter().enumerate() {
-            let k = k as u32;
-            self.inc[fill[p.a as usize] as usize] = k << 1;
-            fill[p.a as usize] += 1;
-            self.inc[fill[p.b as usize] as usize] = (k << 1) | 1;
-            fill[p.b as usize] += 1;
         }
     }
 }
