@@ -57,6 +57,8 @@ fn main() {
         let t0 = Instant::now();
         world.run(steps);
         let el = t0.elapsed().as_secs_f64();
+        let st = world.stage_times();
+        eprintln!("stages: integrate {:.3} s, rebuild {:.3} s, pairs {:.3} s, particles {:.3} s", st.integrate, st.rebuild, st.pairs, st.particles);
         let st = world.contact_stats();
         println!(
             "{path}: {n} particles, {steps} steps, {threads} threads: {el:.3} s, {:.4e} particle-steps/s, KE = {:.9e} J, rebuilds = {}, pairs = {}, contacts = {} + {} wall, max overlap {:.3} %",

@@ -27,4 +27,4 @@ pub use neighbor::Periodicity;
 pub use particle::csv::{load_particles_csv, CsvError};
 pub use particle::{ParticleId, ParticleInit, ParticleSet};
 pub use wall::{AaBox, Motion, Plane, Wall, WallContact, WallGeometry, WallShape};
-pub use world::{ContactStats, World, WorldConfig, WallState};
+pub use world::{ContactStats, StageTimes, World, WorldConfig, WallState};

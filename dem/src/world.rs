@@ -20,13 +20,16 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
-use crate::contact::{self, ContactModel, MaterialTable, RollingModel, ROLL_CDT, ROLL_EPSD2, ROLL_NONE};
+#[cfg(target_arch = "x86_64")]
+use crate::contact::lanes::F64x4;
+use crate::contact::lanes::{Real, V3};
+use crate::contact::{self, Coeffs, ContactModel, MaterialTable, RollingModel, ROLL_CDT, ROLL_EPSD2, ROLL_NONE};
 use crate::guard::{GuardCause, GuardLimits, GuardViolation};
 use crate::integrate::velocity_verlet;
 use crate::neighbor::pair_list::BuildInput;
-use crate::neighbor::{Blocks, Carried, MultiLevelGrid, Pair, PairList, Periodicity};
+use crate::neighbor::{Blocks, Carried, MultiLevelGrid, Pair, PairConst, PairList, Periodicity};
 use crate::particle::{ParticleInit, ParticleSet};
-use crate::wall::{Wall, WallContact};
+use crate::wall::{Wall, WallContact, WallShape};
 
 /// Particles per chunk of the per-particle passes (fixed: results do not depend on it).
 const PCHUNK: usize = 512;
@@ -48,6 +51,9 @@ pub struct WorldConfig {
     pub model: ContactModel,
     /// Sort particles spatially at each neighbour rebuild (indices change; ids do not).
     pub sort_particles: bool,
+    /// Use the 4-lane (AVX2) pair kernel when the CPU has it. Same bits either way; off only to
+    /// test that promise or to compare speed.
+    pub simd: bool,
 }
 
 impl WorldConfig {
@@ -61,6 +67,7 @@ impl WorldConfig {
             skin: 1e-3,
             model: ContactModel::default(),
             sort_particles: true,
+            simd: true,
         }
     }
 }
@@ -82,9 +89,12 @@ pub struct WallState {
     pub overlap: f64,
 }
 
+/// Per chunk of PCHUNK particles: the chunk's wall-contact history (sorted by particle, wall,
+/// feature) and scratch space.
 #[derive(Default)]
 struct ChunkScratch {
     contacts: Vec<WallContact>,
+    hist: Vec<WallState>,
     new_hist: Vec<WallState>,
     max_d2: f64,
 }
@@ -116,20 +126,34 @@ pub struct ContactStats {
     pub max_overlap_fraction: f64,
 }
 
+/// Wall-clock seconds spent in the stages of the step so far.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StageTimes {
+    /// Half kick + drift.
+    pub integrate: f64,
+    /// Neighbour rebuilds.
+    pub rebuild: f64,
+    /// Pair forces.
+    pub pairs: f64,
+    /// Walls, gravity, second half kick.
+    pub particles: f64,
+}
+
 /// A DEM world of spheres.
 pub struct World {
+    times: StageTimes,
     cfg: WorldConfig,
     materials: MaterialTable,
     particles: ParticleSet,
     walls: Vec<Wall>,
     nb: Neighbors,
-    wall_hist: Vec<WallState>,
     scratch: Vec<ChunkScratch>,
     step: u64,
     forces_ready: bool,
     shifts: [DVec3; 9],
     fric: bool,
     roll: u8,
+    simd: bool,
 }
 
 impl World {
@@ -144,18 +168,19 @@ impl World {
             RollingModel::Epsd2 => ROLL_EPSD2,
         };
         World {
+            times: StageTimes::default(),
             shifts: cfg.periodic.shift_table(),
             cfg,
             materials,
             particles: ParticleSet::default(),
             walls: Vec::new(),
             nb: Neighbors::default(),
-            wall_hist: Vec::new(),
             scratch: Vec::new(),
             step: 0,
             forces_ready: false,
             fric,
             roll,
+            simd: cfg.simd && simd_available(),
         }
     }
 
@@ -187,6 +212,10 @@ impl World {
     pub fn time(&self) -> f64 {
         self.step as f64 * self.cfg.dt
     }
+    /// Time spent per stage so far.
+    pub fn stage_times(&self) -> StageTimes {
+        self.times
+    }
     /// Neighbour list builds so far.
     pub fn neighbor_builds(&self) -> u64 {
         self.nb.builds
@@ -215,9 +244,32 @@ impl World {
         self.nb.list.pairs.iter().map(|p| (ids[p.a as usize], ids[p.b as usize])).collect()
     }
 
-    /// Current particle–wall contact states (sorted by particle, wall, feature).
-    pub fn wall_contacts(&self) -> &[WallState] {
-        &self.wall_hist
+    /// Current particle–wall contact states (sorted by particle, wall, feature); a copy.
+    pub fn wall_contacts(&self) -> Vec<WallState> {
+        let mut v = Vec::new();
+        for sc in &self.scratch {
+            v.extend_from_slice(&sc.hist);
+        }
+        v
+    }
+
+    fn take_wall_hist(&mut self) -> Vec<WallState> {
+        let mut v = Vec::new();
+        for sc in &mut self.scratch {
+            v.append(&mut sc.hist);
+        }
+        v
+    }
+
+    /// Store a sorted wall history into the chunks.
+    fn put_wall_hist(&mut self, v: Vec<WallState>) {
+        self.ensure_scratch();
+        for sc in &mut self.scratch {
+            sc.hist.clear();
+        }
+        for w in v {
+            self.scratch[w.particle as usize / PCHUNK].hist.push(w);
+        }
     }
 
     /// Add a wall; returns its index.
@@ -294,10 +346,12 @@ impl World {
             c.b = b;
             a != u32::MAX && b != u32::MAX
         });
-        self.wall_hist.retain_mut(|w| {
+        let mut wh = self.take_wall_hist();
+        wh.retain_mut(|w| {
             w.particle = map[w.particle as usize];
             w.particle != u32::MAX
         });
+        self.put_wall_hist(wh);
         removed
     }
 
@@ -343,11 +397,15 @@ impl World {
             self.eval_forces(false, false);
             self.forces_ready = true;
         }
+        let t0 = std::time::Instant::now();
         let max_d2 = self.initial_integrate();
         self.step += 1;
         let half_skin = 0.5 * self.cfg.skin;
+        let t1 = std::time::Instant::now();
+        self.times.integrate += (t1 - t0).as_secs_f64();
         if !self.nb.valid || max_d2 > half_skin * half_skin {
             self.rebuild();
+            self.times.rebuild += t1.elapsed().as_secs_f64();
         }
         self.eval_forces(true, true);
     }
@@ -398,6 +456,7 @@ impl World {
         }
         let n = self.particles.len();
         let skin = self.cfg.skin;
+        self.ensure_scratch();
         let nb = &mut self.nb;
         let r_max = self.particles.radius.iter().fold(0.0f64, |m, &r| m.max(r));
         nb.blocks = Blocks::plan(&self.particles.position, 2.0 * r_max + skin, &per);
@@ -435,10 +494,17 @@ impl World {
                     c.a = nb.inv[c.a as usize];
                     c.b = nb.inv[c.b as usize];
                 }
-                for w in &mut self.wall_hist {
+                let mut wh = Vec::new();
+                for sc in &mut self.scratch {
+                    wh.append(&mut sc.hist);
+                }
+                for w in &mut wh {
                     w.particle = nb.inv[w.particle as usize];
                 }
-                self.wall_hist.sort_unstable_by_key(|w| (w.particle, w.wall, w.feature));
+                wh.sort_unstable_by_key(|w| (w.particle, w.wall, w.feature));
+                for w in wh {
+                    self.scratch[w.particle as usize / PCHUNK].hist.push(w);
+                }
             }
             nb.grid.remap(&nb.inv);
         } else {
@@ -496,6 +562,7 @@ impl World {
         let par = threads > 1 && self.nb.list.pairs.len() > PAR_MIN_PAIRS;
         let par_particles = threads > 1 && self.particles.len() > PCHUNK;
         let dt = self.cfg.dt;
+        let t_start = std::time::Instant::now();
         {
             let p = &mut self.particles;
             p.force.fill(DVec3::ZERO);
@@ -512,9 +579,11 @@ impl World {
                 force: SendPtr(p.force.as_mut_ptr()),
                 torque: SendPtr(p.torque.as_mut_ptr()),
                 pairs: &list.pairs,
+                consts: &list.consts,
                 shear: SendPtr(list.shear.as_mut_ptr()),
                 roll: SendPtr(list.roll.as_mut_ptr()),
                 group_start: &list.group_start,
+                avx2: self.simd,
             };
             let phases = self.nb.blocks.phases();
             for (k, ph) in phases.into_iter().enumerate() {
@@ -529,54 +598,66 @@ impl World {
                 }
             }
         }
+        let t_pairs = std::time::Instant::now();
+        self.times.pairs += (t_pairs - t_start).as_secs_f64();
         // Per-particle pass: walls, gravity, final kick.
         let nchunks = self.ensure_scratch();
         let p = &mut self.particles;
         let (x, rad, mass, inv_mass, inv_inertia, mat) = (&p.position, &p.radius, &p.mass, &p.inv_mass, &p.inv_inertia, &p.material);
         let walls = &self.walls;
-        let old_hist = &self.wall_hist;
         let materials = &self.materials;
         let gravity = self.cfg.gravity;
         let body = |c: usize, force: &mut [DVec3], torque: &mut [DVec3], vel: &mut [DVec3], om: &mut [DVec3], sc: &mut ChunkScratch| {
-                let base = c * PCHUNK;
-                sc.new_hist.clear();
-                let mut cur = old_hist.partition_point(|h| (h.particle as usize) < base);
-                for l in 0..force.len() {
-                    let i = base + l;
-                    let (mut f, mut tq) = (force[l], torque[l]);
-                    for (wi, wall) in walls.iter().enumerate() {
-                        sc.contacts.clear();
-                        if !wall.contacts_fast(x[i], rad[i], &mut sc.contacts) {
-                            continue;
-                        }
-                        let cf = materials.pair(mat[i], wall.material);
-                        for ct in &sc.contacts {
-                            let key = (i as u32, wi as u32, ct.feature);
-                            while cur < old_hist.len() && (old_hist[cur].particle, old_hist[cur].wall, old_hist[cur].feature) < key {
-                                cur += 1;
-                            }
-                            let (mut shear, mut roll) = (DVec3::ZERO, DVec3::ZERO);
-                            if cur < old_hist.len() && (old_hist[cur].particle, old_hist[cur].wall, old_hist[cur].feature) == key {
-                                shear = old_hist[cur].shear;
-                                roll = old_hist[cur].roll;
-                                cur += 1;
-                            }
-                            let (wf, wt) = contact::wall_contact::<F, R, C>(
-                                cf, ct.normal, ct.overlap, rad[i], mass[i], vel[l] - ct.velocity, om[l], dt, &mut shear, &mut roll,
-                            );
-                            f += wf;
-                            tq += wt;
-                            sc.new_hist.push(WallState { particle: i as u32, wall: wi as u32, feature: ct.feature, shear, roll, overlap: ct.overlap });
-                        }
+            let base = c * PCHUNK;
+            let ChunkScratch { contacts, hist, new_hist, .. } = sc;
+            new_hist.clear();
+            let mut cur = 0usize;
+            for l in 0..force.len() {
+                let i = base + l;
+                let (mut f, mut tq) = (force[l], torque[l]);
+                let (xi, ri) = (x[i], rad[i]);
+                // One contact: find its history (both lists sorted by (particle, wall,
+                // feature)), apply the law, record the new state.
+                let mut apply = |wi: usize, cf: &contact::PairCoeffs, ct: &WallContact, f: &mut DVec3, tq: &mut DVec3| {
+                    let key = (i as u32, wi as u32, ct.feature);
+                    while cur < hist.len() && (hist[cur].particle, hist[cur].wall, hist[cur].feature) < key {
+                        cur += 1;
                     }
-                    f += gravity * mass[i];
-                    force[l] = f;
-                    torque[l] = tq;
-                    if kick {
-                        velocity_verlet::final_integrate(dt, &mut vel[l], &mut om[l], f, tq, inv_mass[i], inv_inertia[i]);
+                    let (mut shear, mut roll) = (DVec3::ZERO, DVec3::ZERO);
+                    if cur < hist.len() && (hist[cur].particle, hist[cur].wall, hist[cur].feature) == key {
+                        shear = hist[cur].shear;
+                        roll = hist[cur].roll;
+                        cur += 1;
+                    }
+                    let (wf, wt) = contact::wall_contact::<F, R, C>(cf, ct.normal, ct.overlap, ri, mass[i], vel[l] - ct.velocity, om[l], dt, &mut shear, &mut roll);
+                    *f += wf;
+                    *tq += wt;
+                    new_hist.push(WallState { particle: i as u32, wall: wi as u32, feature: ct.feature, shear, roll, overlap: ct.overlap });
+                };
+                for (wi, wall) in walls.iter().enumerate() {
+                    if let WallShape::Plane(pl) = &wall.shape {
+                        // inline fast path: same arithmetic as Plane::contacts
+                        let d = (xi - wall.displacement - pl.origin).dot(pl.normal);
+                        if d < ri {
+                            let ct = WallContact { feature: 0, normal: pl.normal, overlap: ri - d, point: xi - pl.normal * d, velocity: wall.velocity };
+                            apply(wi, materials.pair(mat[i], wall.material), &ct, &mut f, &mut tq);
+                        }
+                        continue;
+                    }
+                    contacts.clear();
+                    wall.contacts(xi, ri, contacts);
+                    for ct in contacts.iter() {
+                        apply(wi, materials.pair(mat[i], wall.material), ct, &mut f, &mut tq);
                     }
                 }
-            };
+                f += gravity * mass[i];
+                force[l] = f;
+                torque[l] = tq;
+                if kick {
+                    velocity_verlet::final_integrate(dt, &mut vel[l], &mut om[l], f, tq, inv_mass[i], inv_inertia[i]);
+                }
+            }
+        };
         if par_particles {
             (p.force.par_chunks_mut(PCHUNK), p.torque.par_chunks_mut(PCHUNK), p.velocity.par_chunks_mut(PCHUNK), p.omega.par_chunks_mut(PCHUNK), self.scratch[..nchunks].par_iter_mut())
                 .into_par_iter()
@@ -588,10 +669,10 @@ impl World {
                 body(c, f, t, v, o, s);
             }
         }
+        self.times.particles += t_pairs.elapsed().as_secs_f64();
         if update {
-            self.wall_hist.clear();
-            for sc in &self.scratch[..nchunks] {
-                self.wall_hist.extend_from_slice(&sc.new_hist);
+            for sc in &mut self.scratch[..nchunks] {
+                std::mem::swap(&mut sc.hist, &mut sc.new_hist);
             }
         } else if let Some((s, r)) = saved {
             self.nb.list.shear = s;
@@ -612,7 +693,7 @@ impl World {
                 st.max_overlap_fraction = st.max_overlap_fraction.max(delta / p.radius[a].min(p.radius[b]));
             }
         }
-        for w in &self.wall_hist {
+        for w in self.scratch.iter().flat_map(|s| s.hist.iter()) {
             st.wall_contacts += 1;
             st.max_overlap_fraction = st.max_overlap_fraction.max(w.overlap / p.radius[w.particle as usize]);
         }
@@ -656,7 +737,7 @@ impl World {
                 consider(id, 1, GuardCause::Overlap { fraction: frac, limit: limits.max_overlap_fraction, partner: Some(partner) });
             }
         }
-        for w in &self.wall_hist {
+        for w in self.scratch.iter().flat_map(|s| s.hist.iter()) {
             let i = w.particle as usize;
             let frac = w.overlap / p.radius[i];
             if frac > limits.max_overlap_fraction {
@@ -667,6 +748,17 @@ impl World {
             None => Ok(()),
             Some((id, _, cause)) => Err(GuardViolation { particle_id: id, time: self.time(), step: self.step, cause }),
         }
+    }
+}
+
+fn simd_available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
     }
 }
 
@@ -688,14 +780,25 @@ struct PairCtx<'a> {
     force: SendPtr<DVec3>,
     torque: SendPtr<DVec3>,
     pairs: &'a [Pair],
+    consts: &'a [PairConst],
     shear: SendPtr<DVec3>,
     roll: SendPtr<DVec3>,
     group_start: &'a [usize],
+    avx2: bool,
 }
 
 /// Pairs handled per batch: first a cheap distance pass that compacts the touching pairs
-/// (no unpredictable branch), then the contact law on those only.
+/// (no unpredictable branch), then the contact law on those only, four at a time with AVX2.
 const BATCH: usize = 64;
+
+/// Touching pairs of a batch, staged as columns.
+struct Stage {
+    k: [u32; BATCH],
+    dx: [f64; BATCH],
+    dy: [f64; BATCH],
+    dz: [f64; BATCH],
+    rsq: [f64; BATCH],
+}
 
 impl PairCtx<'_> {
     /// Forces of the pairs of group `g`, added straight into their particles.
@@ -708,15 +811,12 @@ impl PairCtx<'_> {
     unsafe fn run_group<const F: bool, const R: u8, const C: bool>(&self, g: usize) {
         let (s, e) = (self.group_start[g], self.group_start[g + 1]);
         let (x, rad) = (self.x, self.rad);
-        let mut idx = [0u8; BATCH];
-        let mut dd = [DVec3::ZERO; BATCH];
-        let mut rr = [0.0f64; BATCH];
+        let mut st = Stage { k: [0; BATCH], dx: [0.0; BATCH], dy: [0.0; BATCH], dz: [0.0; BATCH], rsq: [0.0; BATCH] };
         let mut base = s;
         while base < e {
             let m = BATCH.min(e - base);
             let mut nt = 0usize;
-            for j in 0..m {
-                let k = base + j;
+            for k in base..base + m {
                 unsafe {
                     let pr = self.pairs.get_unchecked(k);
                     let (a, b) = (pr.a as usize, pr.b as usize);
@@ -724,9 +824,11 @@ impl PairCtx<'_> {
                     let radsum = *rad.get_unchecked(a) + *rad.get_unchecked(b);
                     let rsq = d.length_squared();
                     let touch = rsq < radsum * radsum;
-                    *dd.get_unchecked_mut(nt) = d;
-                    *rr.get_unchecked_mut(nt) = rsq;
-                    *idx.get_unchecked_mut(nt) = j as u8;
+                    *st.k.get_unchecked_mut(nt) = k as u32;
+                    *st.dx.get_unchecked_mut(nt) = d.x;
+                    *st.dy.get_unchecked_mut(nt) = d.y;
+                    *st.dz.get_unchecked_mut(nt) = d.z;
+                    *st.rsq.get_unchecked_mut(nt) = rsq;
                     nt += touch as usize;
                     if F {
                         let sh = &mut *self.shear.0.add(k);
@@ -738,38 +840,156 @@ impl PairCtx<'_> {
                     }
                 }
             }
-            for t in 0..nt {
-                unsafe {
-                    let k = base + *idx.get_unchecked(t) as usize;
-                    let pr = self.pairs.get_unchecked(k);
-                    let (a, b) = (pr.a as usize, pr.b as usize);
-                    let d = *dd.get_unchecked(t);
-                    let r = rr.get_unchecked(t).sqrt();
-                    let (ra, rb) = (*rad.get_unchecked(a), *rad.get_unchecked(b));
-                    let en = d * (1.0 / r);
-                    let delta = ra + rb - r;
-                    let pf = contact::pair_contact::<F, R, C>(
-                        self.coeffs.get_unchecked(pr.coeff as usize),
-                        en,
-                        delta,
-                        ra,
-                        rb,
-                        pr.r_eff,
-                        pr.m_eff,
-                        *self.v.get_unchecked(a) - *self.v.get_unchecked(b),
-                        *self.w.get_unchecked(a),
-                        *self.w.get_unchecked(b),
-                        self.dt,
-                        &mut *self.shear.0.add(k),
-                        &mut *self.roll.0.add(k),
-                    );
-                    *self.force.0.add(a) += pf.force;
-                    *self.force.0.add(b) -= pf.force;
-                    *self.torque.0.add(a) += pf.torque_i;
-                    *self.torque.0.add(b) += pf.torque_j;
+            #[cfg(target_arch = "x86_64")]
+            {
+                if self.avx2 {
+                    unsafe { self.contacts_avx2::<F, R, C>(&st, nt) };
+                } else {
+                    for t in 0..nt {
+                        unsafe { self.contact_one::<F, R, C>(&st, t) };
+                    }
                 }
             }
+            #[cfg(not(target_arch = "x86_64"))]
+            for t in 0..nt {
+                unsafe { self.contact_one::<F, R, C>(&st, t) };
+            }
             base += m;
+        }
+    }
+
+    /// Staged touching pair `t`, alone.
+    #[inline(always)]
+    unsafe fn contact_one<const F: bool, const R: u8, const C: bool>(&self, st: &Stage, t: usize) {
+        unsafe {
+            let k = *st.k.get_unchecked(t) as usize;
+            let pr = self.pairs.get_unchecked(k);
+            let pc = self.consts.get_unchecked(k);
+            let (a, b) = (pr.a as usize, pr.b as usize);
+            let d = V3::new(*st.dx.get_unchecked(t), *st.dy.get_unchecked(t), *st.dz.get_unchecked(t));
+            let r = st.rsq.get_unchecked(t).sqrt();
+            let (ra, rb) = (*self.rad.get_unchecked(a), *self.rad.get_unchecked(b));
+            let en = d.scale(1.0f64.div(r));
+            let delta = ra + rb - r;
+            let sh = &mut *self.shear.0.add(k);
+            let ro = &mut *self.roll.0.add(k);
+            let (mut shv, mut rov) = (V3::from_d(*sh), V3::from_d(*ro));
+            let pf = contact::pair_contact::<f64, F, R, C>(
+                &Coeffs::of(self.coeffs.get_unchecked(pc.coeff as usize)),
+                en,
+                delta,
+                ra,
+                rb,
+                pc.r_eff,
+                pc.m_eff,
+                V3::from_d(*self.v.get_unchecked(a)) - V3::from_d(*self.v.get_unchecked(b)),
+                V3::from_d(*self.w.get_unchecked(a)),
+                V3::from_d(*self.w.get_unchecked(b)),
+                self.dt,
+                &mut shv,
+                &mut rov,
+            );
+            if F {
+                *sh = shv.to_d();
+            }
+            if R == ROLL_EPSD2 {
+                *ro = rov.to_d();
+            }
+            let (f, ti, tj) = (pf.force.to_d(), pf.torque_i.to_d(), pf.torque_j.to_d());
+            *self.force.0.add(a) += f;
+            *self.force.0.add(b) -= f;
+            *self.torque.0.add(a) += ti;
+            *self.torque.0.add(b) += tj;
+        }
+    }
+
+    /// Staged touching pairs `0..nt`, four at a time (AVX2), the rest alone. Same operations
+    /// lane by lane as [`Self::contact_one`], so the same bits.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn contacts_avx2<const F: bool, const R: u8, const C: bool>(&self, st: &Stage, nt: usize) {
+        let quads = nt / 4;
+        for q in 0..quads {
+            let t = 4 * q;
+            unsafe {
+                let ks = [0, 1, 2, 3].map(|l| *st.k.get_unchecked(t + l) as usize);
+                let prs = ks.map(|k| self.pairs.get_unchecked(k));
+                let pcs = ks.map(|k| self.consts.get_unchecked(k));
+                let ia = prs.map(|p| p.a as usize);
+                let ib = prs.map(|p| p.b as usize);
+                let d = V3::new(F64x4::load(st.dx.as_ptr().add(t)), F64x4::load(st.dy.as_ptr().add(t)), F64x4::load(st.dz.as_ptr().add(t)));
+                let r = F64x4::load(st.rsq.as_ptr().add(t)).sqrt();
+                let ra = F64x4::from_array(ia.map(|i| *self.rad.get_unchecked(i)));
+                let rb = F64x4::from_array(ib.map(|i| *self.rad.get_unchecked(i)));
+                let en = d.scale(F64x4::splat(1.0).div(r));
+                let delta = ra + rb - r;
+                let c0 = pcs[0].coeff;
+                let cf = if pcs.iter().all(|p| p.coeff == c0) {
+                    let c = self.coeffs.get_unchecked(c0 as usize);
+                    Coeffs {
+                        y43: F64x4::splat(c.y43),
+                        y2: F64x4::splat(c.y2),
+                        g8: F64x4::splat(c.g8),
+                        damp: F64x4::splat(c.damp),
+                        gt_over_gn: F64x4::splat(c.gt_over_gn),
+                        mu: F64x4::splat(c.mu),
+                        mu_r: F64x4::splat(c.mu_r),
+                    }
+                } else {
+                    let cs = pcs.map(|p| self.coeffs.get_unchecked(p.coeff as usize));
+                    Coeffs {
+                        y43: F64x4::from_array(cs.map(|c| c.y43)),
+                        y2: F64x4::from_array(cs.map(|c| c.y2)),
+                        g8: F64x4::from_array(cs.map(|c| c.g8)),
+                        damp: F64x4::from_array(cs.map(|c| c.damp)),
+                        gt_over_gn: F64x4::from_array(cs.map(|c| c.gt_over_gn)),
+                        mu: F64x4::from_array(cs.map(|c| c.mu)),
+                        mu_r: F64x4::from_array(cs.map(|c| c.mu_r)),
+                    }
+                };
+                let vr = V3::<F64x4>::gather(ia.map(|i| *self.v.get_unchecked(i))) - V3::<F64x4>::gather(ib.map(|i| *self.v.get_unchecked(i)));
+                let wa = V3::<F64x4>::gather(ia.map(|i| *self.w.get_unchecked(i)));
+                let wb = V3::<F64x4>::gather(ib.map(|i| *self.w.get_unchecked(i)));
+                let mut shv = if F { V3::<F64x4>::gather(ks.map(|k| *self.shear.0.add(k))) } else { V3::zero() };
+                let mut rov = if R == ROLL_EPSD2 { V3::<F64x4>::gather(ks.map(|k| *self.roll.0.add(k))) } else { V3::zero() };
+                let pf = contact::pair_contact::<F64x4, F, R, C>(
+                    &cf,
+                    en,
+                    delta,
+                    ra,
+                    rb,
+                    F64x4::from_array(pcs.map(|p| p.r_eff)),
+                    F64x4::from_array(pcs.map(|p| p.m_eff)),
+                    vr,
+                    wa,
+                    wb,
+                    F64x4::splat(self.dt),
+                    &mut shv,
+                    &mut rov,
+                );
+                if F {
+                    let s4 = shv.scatter();
+                    for l in 0..4 {
+                        *self.shear.0.add(ks[l]) = s4[l];
+                    }
+                }
+                if R == ROLL_EPSD2 {
+                    let r4 = rov.scatter();
+                    for l in 0..4 {
+                        *self.roll.0.add(ks[l]) = r4[l];
+                    }
+                }
+                let (f4, ti4, tj4) = (pf.force.scatter(), pf.torque_i.scatter(), pf.torque_j.scatter());
+                for l in 0..4 {
+                    *self.force.0.add(ia[l]) += f4[l];
+                    *self.force.0.add(ib[l]) -= f4[l];
+                    *self.torque.0.add(ia[l]) += ti4[l];
+                    *self.torque.0.add(ib[l]) += tj4[l];
+                }
+            }
+        }
+        for t in 4 * quads..nt {
+            unsafe { self.contact_one::<F, R, C>(st, t) };
         }
     }
 }

@@ -12,39 +12,38 @@
 //!
 //! γ_t = −2 sqrt(5/6) β sqrt(S_t m*) = γ_n sqrt(S_t/S_n), with S_t = k_t.
 
-use glam::DVec3;
+use super::lanes::{Real, V3};
 
-use super::material::PairCoeffs;
-
-/// Tangential force of one contact; updates `shear` in place.
+/// Tangential force of one contact (or of a lane group); updates `shear` in place.
 ///
 /// `fn_total` is the normal force including damping (its absolute value caps the friction),
 /// `sqrtval = sqrt(R* δn)` and `gamma_n` come from the normal model. Returns `(Ft, k_t)`.
+/// Branch-free (both regimes computed, then selected), so it runs on lanes.
 #[inline(always)]
-pub fn mindlin_history(
-    c: &PairCoeffs,
-    en: DVec3,
-    vtr: DVec3,
-    dt: f64,
-    fn_total: f64,
-    sqrtval: f64,
-    gamma_n: f64,
-    shear: &mut DVec3,
-) -> (DVec3, f64) {
-    let mut s = *shear + vtr * dt;
-    s -= en * s.dot(en);
+#[allow(clippy::too_many_arguments)]
+pub fn mindlin_history<T: Real>(
+    c: &super::Coeffs<T>,
+    en: V3<T>,
+    vtr: V3<T>,
+    dt: T,
+    fn_total: T,
+    sqrtval: T,
+    gamma_n: T,
+    shear: &mut V3<T>,
+) -> (V3<T>, T) {
+    let mut s = *shear + vtr.scale(dt);
+    s = s - en.scale(s.dot(en));
     let kt = c.g8 * sqrtval;
-    let mut ft = s * -kt;
+    let ft = s.scale(-kt);
     let ft_sq = ft.length_squared();
     let limit = c.mu * fn_total.abs();
-    if ft_sq > limit * limit {
-        // Sliding: scale the spring force to the Coulomb limit and truncate the history.
-        // ft_sq > limit² >= 0 so |Ft| > 0 and the division is safe.
-        ft *= limit / ft_sq.sqrt();
-        s = ft * (-1.0 / kt);
-    } else {
-        ft -= vtr * (c.gt_over_gn * gamma_n);
-    }
-    *shear = s;
-    (ft, kt)
+    let slide = ft_sq.gt(limit * limit);
+    // Sliding: scale the spring force to the Coulomb limit and truncate the history
+    // (ft_sq > limit² >= 0 there, so the division is safe where selected).
+    let ft_slide = ft.scale(limit.div(ft_sq.sqrt()));
+    let s_slide = ft_slide.scale(T::splat(-1.0).div(kt));
+    // Sticking: spring plus tangential damping.
+    let ft_stick = ft - vtr.scale(c.gt_over_gn * gamma_n);
+    *shear = V3::select(slide, s_slide, s);
+    (V3::select(slide, ft_slide, ft_stick), kt)
 }

@@ -12,6 +12,7 @@
 //! `F_j = −F_i`; torques `T_i = −cri (en × Ft) − M`, `T_j = −crj (en × Ft) + M`.
 
 pub mod hertz;
+pub mod lanes;
 pub mod material;
 pub mod mindlin_history;
 pub mod rolling_cdt;
@@ -19,6 +20,8 @@ pub mod rolling_epsd2;
 pub mod timestep;
 
 use glam::DVec3;
+
+use lanes::{Real, V3};
 
 pub use material::{Interaction, Material, MaterialTable, PairCoeffs};
 
@@ -50,15 +53,42 @@ pub struct ContactModel {
     pub limit_force: bool,
 }
 
-/// Forces and torques of one pair contact.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct PairForce {
+/// The constants of [`PairCoeffs`] the kernels use, as lanes.
+#[derive(Clone, Copy, Debug)]
+pub struct Coeffs<T> {
+    /// 4/3 Y*.
+    pub y43: T,
+    /// 2 Y*.
+    pub y2: T,
+    /// 8 G*.
+    pub g8: T,
+    /// −2 sqrt(5/6) β.
+    pub damp: T,
+    /// γ_t / γ_n.
+    pub gt_over_gn: T,
+    /// μ.
+    pub mu: T,
+    /// μr.
+    pub mu_r: T,
+}
+
+impl Coeffs<f64> {
+    /// One pair's constants.
+    #[inline(always)]
+    pub fn of(c: &PairCoeffs) -> Self {
+        Coeffs { y43: c.y43, y2: c.y2, g8: c.g8, damp: c.damp, gt_over_gn: c.gt_over_gn, mu: c.mu, mu_r: c.mu_r }
+    }
+}
+
+/// Forces and torques of one pair contact (or lane group).
+#[derive(Clone, Copy, Debug)]
+pub struct PairForce<T> {
     /// Force on i (j receives −force).
-    pub force: DVec3,
+    pub force: V3<T>,
     /// Torque on i.
-    pub torque_i: DVec3,
+    pub torque_i: V3<T>,
     /// Torque on j.
-    pub torque_j: DVec3,
+    pub torque_j: V3<T>,
 }
 
 /// Particle–particle contact.
@@ -67,54 +97,51 @@ pub struct PairForce {
 /// `shear` and `roll` are the contact's history (ignored unless `FRIC` / `ROLL == ROLL_EPSD2`).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub fn pair_contact<const FRIC: bool, const ROLL: u8, const CLAMP: bool>(
-    c: &PairCoeffs,
-    en: DVec3,
-    delta: f64,
-    r_i: f64,
-    r_j: f64,
-    r_eff: f64,
-    m_eff: f64,
-    vr: DVec3,
-    w_i: DVec3,
-    w_j: DVec3,
-    dt: f64,
-    shear: &mut DVec3,
-    roll: &mut DVec3,
-) -> PairForce {
+pub fn pair_contact<T: Real, const FRIC: bool, const ROLL: u8, const CLAMP: bool>(
+    c: &Coeffs<T>,
+    en: V3<T>,
+    delta: T,
+    r_i: T,
+    r_j: T,
+    r_eff: T,
+    m_eff: T,
+    vr: V3<T>,
+    w_i: V3<T>,
+    w_j: V3<T>,
+    dt: T,
+    shear: &mut V3<T>,
+    roll: &mut V3<T>,
+) -> PairForce<T> {
     let vn = vr.dot(en);
-    let nrm = hertz::hertz_normal::<CLAMP>(c, r_eff, m_eff, delta, vn);
-    let mut force = en * nrm.fn_total;
-    let mut torque_i = DVec3::ZERO;
-    let mut torque_j = DVec3::ZERO;
-    let mut kt = 0.0;
+    let nrm = hertz::hertz_normal::<T, CLAMP>(c, r_eff, m_eff, delta, vn);
+    let mut force = en.scale(nrm.fn_total);
+    let mut torque_i = V3::zero();
+    let mut torque_j = V3::zero();
+    let mut kt = T::splat(0.0);
     if FRIC {
-        let cri = r_i - 0.5 * delta;
-        let crj = r_j - 0.5 * delta;
-        let vt = vr - en * vn;
-        let vtr = vt + en.cross(w_i * cri + w_j * crj);
-        let (ft, k) = mindlin_history::mindlin_history(
-            c, en, vtr, dt, nrm.fn_total, nrm.sqrtval, nrm.gamma_n, shear,
-        );
+        let half = T::splat(0.5);
+        let cri = r_i - half * delta;
+        let crj = r_j - half * delta;
+        let vt = vr - en.scale(vn);
+        let vtr = vt + en.cross(w_i.scale(cri) + w_j.scale(crj));
+        let (ft, k) = mindlin_history::mindlin_history(c, en, vtr, dt, nrm.fn_total, nrm.sqrtval, nrm.gamma_n, shear);
         kt = k;
-        force += ft;
+        force = force + ft;
         let tor = en.cross(ft);
-        torque_i = tor * -cri;
-        torque_j = tor * -crj;
+        torque_i = tor.scale(-cri);
+        torque_j = tor.scale(-crj);
     }
     if ROLL == ROLL_CDT {
         let m = rolling_cdt::cdt_torque(c.mu_r, nrm.fn_elastic, r_eff, w_i - w_j, en);
-        torque_i -= m;
-        torque_j += m;
+        torque_i = torque_i - m;
+        torque_j = torque_j + m;
     } else if ROLL == ROLL_EPSD2 {
         if !FRIC {
             kt = c.g8 * nrm.sqrtval;
         }
-        let m = rolling_epsd2::epsd2_torque(
-            c.mu_r, kt, r_eff, nrm.fn_total, w_i - w_j, en, dt, roll,
-        );
-        torque_i -= m;
-        torque_j += m;
+        let m = rolling_epsd2::epsd2_torque(c.mu_r, kt, r_eff, nrm.fn_total, w_i - w_j, en, dt, roll);
+        torque_i = torque_i - m;
+        torque_j = torque_j + m;
     }
     PairForce { force, torque_i, torque_j }
 }
@@ -136,31 +163,34 @@ pub fn wall_contact<const FRIC: bool, const ROLL: u8, const CLAMP: bool>(
     shear: &mut DVec3,
     roll: &mut DVec3,
 ) -> (DVec3, DVec3) {
+    let c = &Coeffs::of(c);
+    let (n, vr, w) = (V3::from_d(n), V3::from_d(vr), V3::from_d(w));
+    let (mut sh, mut ro) = (V3::from_d(*shear), V3::from_d(*roll));
     let vn = vr.dot(n);
-    let nrm = hertz::hertz_normal::<CLAMP>(c, radius, mass, delta, vn);
-    let mut force = n * nrm.fn_total;
-    let mut torque = DVec3::ZERO;
+    let nrm = hertz::hertz_normal::<f64, CLAMP>(c, radius, mass, delta, vn);
+    let mut force = n.scale(nrm.fn_total);
+    let mut torque = V3::zero();
     let cr = radius - 0.5 * delta;
     let mut kt = 0.0;
     if FRIC {
-        let vt = vr - n * vn;
-        let vtr = vt + n.cross(w * cr);
-        let (ft, k) = mindlin_history::mindlin_history(
-            c, n, vtr, dt, nrm.fn_total, nrm.sqrtval, nrm.gamma_n, shear,
-        );
+        let vt = vr - n.scale(vn);
+        let vtr = vt + n.cross(w.scale(cr));
+        let (ft, k) = mindlin_history::mindlin_history(c, n, vtr, dt, nrm.fn_total, nrm.sqrtval, nrm.gamma_n, &mut sh);
         kt = k;
-        force += ft;
-        torque = n.cross(ft) * -cr;
+        force = force + ft;
+        torque = n.cross(ft).scale(-cr);
     }
     if ROLL == ROLL_CDT {
-        torque -= rolling_cdt::cdt_torque(c.mu_r, nrm.fn_elastic, cr, w, n);
+        torque = torque - rolling_cdt::cdt_torque(c.mu_r, nrm.fn_elastic, cr, w, n);
     } else if ROLL == ROLL_EPSD2 {
         if !FRIC {
             kt = c.g8 * nrm.sqrtval;
         }
         let r = radius - delta;
-        let wr = w * (cr / r);
-        torque -= rolling_epsd2::epsd2_torque(c.mu_r, kt, radius, nrm.fn_total, wr, n, dt, roll);
+        let wr = w.scale(cr / r);
+        torque = torque - rolling_epsd2::epsd2_torque(c.mu_r, kt, radius, nrm.fn_total, wr, n, dt, &mut ro);
     }
-    (force, torque)
+    *shear = sh.to_d();
+    *roll = ro.to_d();
+    (force.to_d(), torque.to_d())
 }

@@ -11,18 +11,15 @@
 //! The elastic normal force k_n δn (no damping) is used. The torque is discontinuous at
 //! ω_rel = 0, so a sphere at rest chatters with |Δω| ~ μr F_n R dt / I per step.
 
-use glam::DVec3;
+use super::lanes::{Real, V3};
 
 /// Rolling torque M (to be subtracted from particle i, added to j).
 /// `arm` is R* for a pair and cr for a wall; `omega_rel` only gives the direction.
 #[inline(always)]
-pub fn cdt_torque(mu_r: f64, fn_elastic: f64, arm: f64, omega_rel: DVec3, en: DVec3) -> DVec3 {
+pub fn cdt_torque<T: Real>(mu_r: T, fn_elastic: T, arm: T, omega_rel: V3<T>, en: V3<T>) -> V3<T> {
     let w2 = omega_rel.length_squared();
-    if w2 > 0.0 {
-        let mut m = omega_rel * (mu_r * fn_elastic * arm / w2.sqrt());
-        m -= en * m.dot(en);
-        m
-    } else {
-        DVec3::ZERO
-    }
+    let zero = T::splat(0.0);
+    let f = T::select(w2.gt(zero), (mu_r * fn_elastic * arm).div(w2.sqrt()), zero);
+    let m = omega_rel.scale(f);
+    m - en.scale(m.dot(en))
 }

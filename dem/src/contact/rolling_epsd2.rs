@@ -13,28 +13,18 @@
 //! ```
 //! The stored torque is not rotated with the contact frame (as in LIGGGHTS).
 
-use glam::DVec3;
+use super::lanes::{Real, V3};
 
 /// Rolling torque M (to be subtracted from particle i, added to j); updates `hist`.
 #[inline(always)]
-pub fn epsd2_torque(
-    mu_r: f64,
-    kt: f64,
-    r_roll: f64,
-    fn_total: f64,
-    omega_rel: DVec3,
-    en: DVec3,
-    dt: f64,
-    hist: &mut DVec3,
-) -> DVec3 {
-    let wt = omega_rel - en * omega_rel.dot(en);
+#[allow(clippy::too_many_arguments)]
+pub fn epsd2_torque<T: Real>(mu_r: T, kt: T, r_roll: T, fn_total: T, omega_rel: V3<T>, en: V3<T>, dt: T, hist: &mut V3<T>) -> V3<T> {
+    let wt = omega_rel - en.scale(omega_rel.dot(en));
     let kr = kt * r_roll * r_roll;
-    let mut m = *hist + wt * (kr * dt);
+    let m = *hist + wt.scale(kr * dt);
     let lim = mu_r * fn_total.abs() * r_roll;
     let m2 = m.length_squared();
-    if m2 > lim * lim {
-        m *= lim / m2.sqrt();
-    }
+    let m = m.scale(T::select(m2.gt(lim * lim), lim.div(m2.sqrt()), T::splat(1.0)));
     *hist = m;
     m
 }

@@ -20,7 +20,7 @@ use glam::DVec3;
 
 pub use blocks::Blocks;
 pub use multilevel_grid::MultiLevelGrid;
-pub use pair_list::{Carried, Pair, PairList};
+pub use pair_list::{Carried, Pair, PairConst, PairList};
 
 /// Periodic axes of the domain: `Some((lo, hi))` for a periodic x or y.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

@@ -11,7 +11,8 @@ use rayon::prelude::*;
 
 use super::{Blocks, MultiLevelGrid, Periodicity};
 
-/// One listed pair. `d = x[a] − x[b] + shift[shift_code]`.
+/// One listed pair (12 bytes: what the per-step distance test streams).
+/// `d = x[a] − x[b] + shift[shift_code]`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[repr(C)]
 pub struct Pair {
@@ -19,14 +20,19 @@ pub struct Pair {
     pub a: u32,
     /// Second particle.
     pub b: u32,
+    /// Image shift code (see [`Periodicity::shift_table`]).
+    pub shift: u8,
+}
+
+/// Constants of a listed pair, read only when it touches.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PairConst {
     /// Effective radius R*.
     pub r_eff: f64,
     /// Effective mass m*.
     pub m_eff: f64,
     /// Index into the material table's pair constants.
     pub coeff: u32,
-    /// Image shift code (see [`Periodicity::shift_table`]).
-    pub shift: u8,
 }
 
 /// History of a contact in transit between two lists (indices in the new numbering).
@@ -47,14 +53,16 @@ pub struct Carried {
 pub struct PairList {
     /// Pairs.
     pub pairs: Vec<Pair>,
+    /// Their constants.
+    pub consts: Vec<PairConst>,
     /// Tangential history per pair (zero when not in contact).
     pub shear: Vec<DVec3>,
     /// Rolling history per pair.
     pub roll: Vec<DVec3>,
     /// Pairs of group g (see [`Blocks`]) are `group_start[g]..group_start[g+1]`.
     pub group_start: Vec<usize>,
-    chunk_out: Vec<Vec<Pair>>,
-    tmp: Vec<Pair>,
+    chunk_out: Vec<Vec<(Pair, PairConst)>>,
+    tmp: Vec<(Pair, PairConst)>,
 }
 
 /// Particle columns the builder needs (sorted order).
@@ -97,14 +105,14 @@ impl PairList {
                     if d.length_squared() < cut * cut {
                         let (a, b, code) = if inp.id[p] < inp.id[q] { (p, q, code) } else { (q, p, 8 - code) };
                         let (ra, rb) = (inp.radius[a], inp.radius[b]);
-                        out.push(Pair {
-                            a: a as u32,
-                            b: b as u32,
-                            r_eff: ra * rb / (ra + rb),
-                            m_eff: 1.0 / (inp.inv_mass[a] + inp.inv_mass[b]),
-                            coeff: (inp.material[a] as usize * inp.n_materials + inp.material[b] as usize) as u32,
-                            shift: code,
-                        });
+                        out.push((
+                            Pair { a: a as u32, b: b as u32, shift: code },
+                            PairConst {
+                                r_eff: ra * rb / (ra + rb),
+                                m_eff: 1.0 / (inp.inv_mass[a] + inp.inv_mass[b]),
+                                coeff: (inp.material[a] as usize * inp.n_materials + inp.material[b] as usize) as u32,
+                            },
+                        ));
                     }
                 });
             }
@@ -118,7 +126,7 @@ impl PairList {
         let group = |p: &Pair| blocks.group(inp.block[p.a as usize], inp.block[p.b as usize]);
         self.group_start.clear();
         self.group_start.resize(ng + 1, 0);
-        for p in &self.tmp {
+        for (p, _) in &self.tmp {
             self.group_start[group(p) + 1] += 1;
         }
         for g in 0..ng {
@@ -127,9 +135,12 @@ impl PairList {
         let mut fill: Vec<usize> = self.group_start[..ng].to_vec();
         self.pairs.clear();
         self.pairs.resize(self.tmp.len(), Pair::default());
-        for p in &self.tmp {
+        self.consts.clear();
+        self.consts.resize(self.tmp.len(), PairConst::default());
+        for (p, c) in &self.tmp {
             let g = group(p);
             self.pairs[fill[g]] = *p;
+            self.consts[fill[g]] = *c;
             fill[g] += 1;
         }
         self.shear.clear();

@@ -118,19 +118,6 @@ impl Wall {
         self.shape.set_time(t);
     }
 
-    /// Like [`Self::contacts`], with a cheap rejection for planes; returns false if no contact.
-    #[inline(always)]
-    pub(crate) fn contacts_fast(&self, centre: DVec3, radius: f64, out: &mut Vec<WallContact>) -> bool {
-        if let WallShape::Plane(p) = &self.shape {
-            let d = (centre - self.displacement - p.origin).dot(p.normal);
-            if d >= radius {
-                return false;
-            }
-        }
-        self.contacts(centre, radius, out);
-        !out.is_empty()
-    }
-
     /// Contacts in world coordinates, at the pose of the last `set_time`.
     #[inline]
     pub(crate) fn contacts(&self, centre: DVec3, radius: f64, out: &mut Vec<WallContact>) {
