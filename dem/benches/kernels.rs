@@ -1,1 +1,143 @@
-fn main() {}
+//! Micro-benchmarks of the hot loops: the pair contact law (1 and 4 lanes) and the
+//! neighbour rebuild. `cargo bench --bench kernels` (in dem/).
+
+use dem::contact::lanes::{Real, V3};
+use dem::contact::{pair_contact, Coeffs, PairCoeffs, ROLL_NONE};
+use dem::*;
+
+fn main() {
+    divan::main();
+}
+
+struct Contact {
+    en: V3<f64>,
+    delta: f64,
+    vr: V3<f64>,
+    wa: V3<f64>,
+    wb: V3<f64>,
+    shear: V3<f64>,
+}
+
+fn rng(state: &mut u64) -> f64 {
+    *state ^= *state << 13;
+    *state ^= *state >> 7;
+    *state ^= *state << 17;
+    (*state >> 11) as f64 / (1u64 << 53) as f64
+}
+
+fn contacts(n: usize) -> Vec<Contact> {
+    let mut s = 12345u64;
+    (0..n)
+        .map(|_| {
+            let mut r = || rng(&mut s) - 0.5;
+            let e = V3::new(r(), r(), r());
+            let en = e.scale(1.0 / e.length_squared().sqrt());
+            Contact {
+                en,
+                delta: 1e-5 * (1.0 + r()),
+                vr: V3::new(r(), r(), r()).scale(0.1),
+                wa: V3::new(r(), r(), r()).scale(10.0),
+                wb: V3::new(r(), r(), r()).scale(10.0),
+                shear: V3::new(r(), r(), r()).scale(1e-6),
+            }
+        })
+        .collect()
+}
+
+fn study_coeffs() -> PairCoeffs {
+    let m = Material { youngs_modulus: 5e7, poisson_ratio: 0.45, density: 2700.0 };
+    PairCoeffs::new(&m, &m, &Interaction { restitution: 0.3, friction: 0.5, rolling_friction: 0.0 })
+}
+
+/// Hertz + Mindlin with history, one contact at a time (1024 contacts per iteration).
+#[divan::bench]
+fn pair_kernel_scalar(b: divan::Bencher) {
+    let cs = contacts(1024);
+    let c = Coeffs::of(&study_coeffs());
+    b.counter(divan::counter::ItemsCount::new(cs.len())).bench_local(|| {
+        let mut acc = V3::<f64>::zero();
+        for ct in &cs {
+            let mut sh = ct.shear;
+            let mut ro = V3::zero();
+            let f = pair_contact::<f64, true, ROLL_NONE, false>(&c, ct.en, ct.delta, 2.35e-3, 2.35e-3, 1.175e-3, 7e-5, ct.vr, ct.wa, ct.wb, 5e-6, &mut sh, &mut ro);
+            acc = acc + f.force + f.torque_i;
+        }
+        divan::black_box(acc)
+    });
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn four_lanes(cs: &[Contact], c: &PairCoeffs) -> [f64; 4] {
+    use dem::contact::lanes::F64x4;
+    let s = F64x4::splat;
+    let cf = Coeffs { y43: s(c.y43), y2: s(c.y2), g8: s(c.g8), damp: s(c.damp), gt_over_gn: s(c.gt_over_gn), mu: s(c.mu), mu_r: s(c.mu_r) };
+    let mut acc = V3::<F64x4>::zero();
+    for q in cs.chunks_exact(4) {
+        let g = |f: &dyn Fn(&Contact) -> V3<f64>| {
+            let v = [f(&q[0]), f(&q[1]), f(&q[2]), f(&q[3])];
+            V3::new(F64x4::from_array(v.map(|v| v.x)), F64x4::from_array(v.map(|v| v.y)), F64x4::from_array(v.map(|v| v.z)))
+        };
+        let mut sh = g(&|c| c.shear);
+        let mut ro = V3::zero();
+        let delta = F64x4::from_array([q[0].delta, q[1].delta, q[2].delta, q[3].delta]);
+        let f = pair_contact::<F64x4, true, ROLL_NONE, false>(&cf, g(&|c| c.en), delta, s(2.35e-3), s(2.35e-3), s(1.175e-3), s(7e-5), g(&|c| c.vr), g(&|c| c.wa), g(&|c| c.wb), s(5e-6), &mut sh, &mut ro);
+        acc = acc + f.force + f.torque_i;
+    }
+    acc.x.to_array()
+}
+
+/// The same law, four contacts per AVX2 lane group (1024 contacts per iteration).
+#[cfg(target_arch = "x86_64")]
+#[divan::bench]
+fn pair_kernel_avx2(b: divan::Bencher) {
+    if !std::arch::is_x86_feature_detected!("avx2") {
+        return;
+    }
+    let cs = contacts(1024);
+    let c = study_coeffs();
+    b.counter(divan::counter::ItemsCount::new(cs.len())).bench_local(|| unsafe { divan::black_box(four_lanes(&cs, &c)) });
+}
+
+/// A settled-like dense bed: jittered lattice of spheres, radii 1.4–4.7 mm (and some 13 mm).
+fn bed(n_side: usize, layers: usize) -> World {
+    let mut s = 99u64;
+    let h = 9.6e-3;
+    let l = n_side as f64 * h;
+    let m = Material { youngs_modulus: 5e7, poisson_ratio: 0.45, density: 2700.0 };
+    let mut t = MaterialTable::new(vec![m]);
+    t.set_interaction(0, 0, Interaction { restitution: 0.3, friction: 0.5, rolling_friction: 0.0 });
+    let mut c = WorldConfig::new(5e-6);
+    c.periodic = Periodicity { x: Some((0.0, l)), y: Some((0.0, l)) };
+    let mut w = World::new(c, t);
+    let mut id = 0;
+    for k in 0..layers {
+        for j in 0..n_side {
+            for i in 0..n_side {
+                id += 1;
+                let r = if id % 97 == 0 { 4.7e-3 } else { 1.4e-3 + 3.3e-3 * rng(&mut s) };
+                let x = DVec3::new((i as f64 + 0.5) * h, (j as f64 + 0.5) * h, (k as f64 + 0.5) * h);
+                w.add_particle(ParticleInit::at_rest(id, x, r, 0));
+            }
+        }
+    }
+    w
+}
+
+/// Full neighbour rebuild (wrap, multi-level binning, sort, pair list, history carry-over)
+/// of a 20,000-sphere polydisperse bed.
+#[divan::bench(sample_count = 20)]
+fn neighbor_rebuild_20k(b: divan::Bencher) {
+    let mut w = bed(50, 8);
+    w.rebuild();
+    b.counter(divan::counter::ItemsCount::new(w.particles().len())).bench_local(|| w.rebuild());
+}
+
+/// One full step of a 2,000-sphere bed (pairs, walls, integration; no rebuild in most steps).
+#[divan::bench(sample_count = 20)]
+fn step_2k(b: divan::Bencher) {
+    let mut w = bed(16, 8);
+    w.add_wall(Wall::new(WallShape::Plane(Plane::floor(0.0)), 0).with_motion(Motion::wiggle(DVec3::Z, 0.004, 25.0)));
+    w.run(10);
+    b.counter(divan::counter::ItemsCount::new(w.particles().len())).bench_local(|| w.step());
+}

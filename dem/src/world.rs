@@ -553,7 +553,7 @@ impl World {
         for w in &mut self.walls {
             w.set_time(t);
         }
-        let saved = if update { None } else { Some((self.nb.list.shear.clone(), self.nb.list.roll.clone())) };
+        let saved = if update { None } else { Some((self.nb.list.shear.clone(), self.nb.list.roll.clone(), self.nb.list.has_hist.clone())) };
         assert!(self.nb.valid && self.nb.x_build.len() == self.particles.len(), "pair list out of date");
         debug_assert!(self.nb.list.pairs.iter().all(|p| (p.a as usize) < self.particles.len() && (p.b as usize) < self.particles.len()));
         let threads = rayon::current_num_threads();
@@ -582,6 +582,7 @@ impl World {
                 consts: &list.consts,
                 shear: SendPtr(list.shear.as_mut_ptr()),
                 roll: SendPtr(list.roll.as_mut_ptr()),
+                has_hist: SendPtr(list.has_hist.as_mut_ptr()),
                 group_start: &list.group_start,
                 avx2: self.simd,
             };
@@ -674,9 +675,10 @@ impl World {
             for sc in &mut self.scratch[..nchunks] {
                 std::mem::swap(&mut sc.hist, &mut sc.new_hist);
             }
-        } else if let Some((s, r)) = saved {
+        } else if let Some((s, r, h)) = saved {
             self.nb.list.shear = s;
             self.nb.list.roll = r;
+            self.nb.list.has_hist = h;
         }
     }
 
@@ -783,6 +785,7 @@ struct PairCtx<'a> {
     consts: &'a [PairConst],
     shear: SendPtr<DVec3>,
     roll: SendPtr<DVec3>,
+    has_hist: SendPtr<u8>,
     group_start: &'a [usize],
     avx2: bool,
 }
@@ -830,13 +833,17 @@ impl PairCtx<'_> {
                     *st.dz.get_unchecked_mut(nt) = d.z;
                     *st.rsq.get_unchecked_mut(nt) = rsq;
                     nt += touch as usize;
-                    if F {
-                        let sh = &mut *self.shear.0.add(k);
-                        *sh = if touch { *sh } else { DVec3::ZERO };
-                    }
-                    if R == ROLL_EPSD2 {
-                        let ro = &mut *self.roll.0.add(k);
-                        *ro = if touch { *ro } else { DVec3::ZERO };
+                    if F || R == ROLL_EPSD2 {
+                        // history of pairs that separated is reset; pairs that stay apart
+                        // (has_hist = 0) cost one byte, not a 48-byte read-modify-write
+                        let hh = &mut *self.has_hist.0.add(k);
+                        if !touch && *hh != 0 {
+                            *self.shear.0.add(k) = DVec3::ZERO;
+                            *self.roll.0.add(k) = DVec3::ZERO;
+                            *hh = 0;
+                        } else if touch {
+                            *hh = 1;
+                        }
                     }
                 }
             }

@@ -59,6 +59,9 @@ pub struct PairList {
     pub shear: Vec<DVec3>,
     /// Rolling history per pair.
     pub roll: Vec<DVec3>,
+    /// 1 while a pair may hold history (set when it touches, cleared with its history when it
+    /// separates): lets the per-step distance test skip the history of pairs that stay apart.
+    pub has_hist: Vec<u8>,
     /// Pairs of group g (see [`Blocks`]) are `group_start[g]..group_start[g+1]`.
     pub group_start: Vec<usize>,
     chunk_out: Vec<Vec<(Pair, PairConst)>>,
@@ -147,6 +150,8 @@ impl PairList {
         self.shear.resize(self.pairs.len(), DVec3::ZERO);
         self.roll.clear();
         self.roll.resize(self.pairs.len(), DVec3::ZERO);
+        self.has_hist.clear();
+        self.has_hist.resize(self.pairs.len(), 0);
     }
 
     /// Pairs with a non-zero history, in the current numbering.
@@ -187,6 +192,7 @@ impl PairList {
                 if c.b == p.b {
                     self.shear[k] = c.shear;
                     self.roll[k] = c.roll;
+                    self.has_hist[k] = 1;
                     break;
                 }
             }
