@@ -154,6 +154,7 @@ pub struct World {
     fric: bool,
     roll: u8,
     simd: bool,
+    forces_zeroed: bool,
 }
 
 impl World {
@@ -181,6 +182,7 @@ impl World {
             fric,
             roll,
             simd: cfg.simd && simd_available(),
+            forces_zeroed: false,
         }
     }
 
@@ -422,26 +424,30 @@ impl World {
         let nchunks = self.ensure_scratch();
         let dt = self.cfg.dt;
         let p = &mut self.particles;
-        let (force, torque, inv_mass, inv_inertia) = (&p.force, &p.torque, &p.inv_mass, &p.inv_inertia);
+        let (inv_mass, inv_inertia) = (&p.inv_mass, &p.inv_inertia);
         let x_build = &self.nb.x_build;
         let valid = self.nb.valid && x_build.len() == p.position.len();
-        let body = |c: usize, pos: &mut [DVec3], vel: &mut [DVec3], om: &mut [DVec3], sc: &mut ChunkScratch| {
+        let body = |c: usize, pos: &mut [DVec3], vel: &mut [DVec3], om: &mut [DVec3], f: &mut [DVec3], t: &mut [DVec3], sc: &mut ChunkScratch| {
             let s = c * PCHUNK;
             let e = s + pos.len();
             let xb = if valid { Some(&x_build[s..e]) } else { None };
-            sc.max_d2 = velocity_verlet::initial_integrate(dt, pos, vel, om, &force[s..e], &torque[s..e], &inv_mass[s..e], &inv_inertia[s..e], xb);
+            sc.max_d2 = velocity_verlet::initial_integrate(dt, pos, vel, om, f, t, &inv_mass[s..e], &inv_inertia[s..e], xb);
+            // forces are used up: zero them here (in parallel) for the next evaluation
+            f.fill(DVec3::ZERO);
+            t.fill(DVec3::ZERO);
         };
         if rayon::current_num_threads() > 1 && nchunks > 1 {
-            (p.position.par_chunks_mut(PCHUNK), p.velocity.par_chunks_mut(PCHUNK), p.omega.par_chunks_mut(PCHUNK), self.scratch[..nchunks].par_iter_mut())
+            (p.position.par_chunks_mut(PCHUNK), p.velocity.par_chunks_mut(PCHUNK), p.omega.par_chunks_mut(PCHUNK), p.force.par_chunks_mut(PCHUNK), p.torque.par_chunks_mut(PCHUNK), self.scratch[..nchunks].par_iter_mut())
                 .into_par_iter()
                 .enumerate()
-                .for_each(|(c, (pos, vel, om, sc))| body(c, pos, vel, om, sc));
+                .for_each(|(c, (pos, vel, om, f, t, sc))| body(c, pos, vel, om, f, t, sc));
         } else {
-            let it = p.position.chunks_mut(PCHUNK).zip(p.velocity.chunks_mut(PCHUNK)).zip(p.omega.chunks_mut(PCHUNK)).zip(self.scratch[..nchunks].iter_mut());
-            for (c, (((pos, vel), om), sc)) in it.enumerate() {
-                body(c, pos, vel, om, sc);
+            let it = p.position.chunks_mut(PCHUNK).zip(p.velocity.chunks_mut(PCHUNK)).zip(p.omega.chunks_mut(PCHUNK)).zip(p.force.chunks_mut(PCHUNK)).zip(p.torque.chunks_mut(PCHUNK)).zip(self.scratch[..nchunks].iter_mut());
+            for (c, (((((pos, vel), om), f), t), sc)) in it.enumerate() {
+                body(c, pos, vel, om, f, t, sc);
             }
         }
+        self.forces_zeroed = true;
         self.scratch[..nchunks].iter().fold(0.0f64, |m, s| m.max(s.max_d2))
     }
 
@@ -565,8 +571,11 @@ impl World {
         let t_start = std::time::Instant::now();
         {
             let p = &mut self.particles;
-            p.force.fill(DVec3::ZERO);
-            p.torque.fill(DVec3::ZERO);
+            if !self.forces_zeroed {
+                p.force.fill(DVec3::ZERO);
+                p.torque.fill(DVec3::ZERO);
+            }
+            self.forces_zeroed = false;
             let list = &mut self.nb.list;
             let ctx = PairCtx {
                 x: &p.position,
@@ -618,37 +627,41 @@ impl World {
                 let (mut f, mut tq) = (force[l], torque[l]);
                 let (xi, ri) = (x[i], rad[i]);
                 // One contact: find its history (both lists sorted by (particle, wall,
-                // feature)), apply the law, record the new state.
-                let mut apply = |wi: usize, cf: &contact::PairCoeffs, ct: &WallContact, f: &mut DVec3, tq: &mut DVec3| {
-                    let key = (i as u32, wi as u32, ct.feature);
-                    while cur < hist.len() && (hist[cur].particle, hist[cur].wall, hist[cur].feature) < key {
-                        cur += 1;
-                    }
-                    let (mut shear, mut roll) = (DVec3::ZERO, DVec3::ZERO);
-                    if cur < hist.len() && (hist[cur].particle, hist[cur].wall, hist[cur].feature) == key {
-                        shear = hist[cur].shear;
-                        roll = hist[cur].roll;
-                        cur += 1;
-                    }
-                    let (wf, wt) = contact::wall_contact::<F, R, C>(cf, ct.normal, ct.overlap, ri, mass[i], vel[l] - ct.velocity, om[l], dt, &mut shear, &mut roll);
-                    *f += wf;
-                    *tq += wt;
-                    new_hist.push(WallState { particle: i as u32, wall: wi as u32, feature: ct.feature, shear, roll, overlap: ct.overlap });
-                };
+                // feature)), apply the law, record the new state. A macro so that both call
+                // sites inline it.
+                macro_rules! apply {
+                    ($wi:expr, $cf:expr, $ct:expr) => {{
+                        let (wi, cf, ct): (usize, &contact::PairCoeffs, &WallContact) = ($wi, $cf, $ct);
+                        let key = (i as u32, wi as u32, ct.feature);
+                        while cur < hist.len() && (hist[cur].particle, hist[cur].wall, hist[cur].feature) < key {
+                            cur += 1;
+                        }
+                        let (mut shear, mut roll) = (DVec3::ZERO, DVec3::ZERO);
+                        if cur < hist.len() && (hist[cur].particle, hist[cur].wall, hist[cur].feature) == key {
+                            shear = hist[cur].shear;
+                            roll = hist[cur].roll;
+                            cur += 1;
+                        }
+                        let (wf, wt) = contact::wall_contact::<F, R, C>(cf, ct.normal, ct.overlap, ri, mass[i], vel[l] - ct.velocity, om[l], dt, &mut shear, &mut roll);
+                        f += wf;
+                        tq += wt;
+                        new_hist.push(WallState { particle: i as u32, wall: wi as u32, feature: ct.feature, shear, roll, overlap: ct.overlap });
+                    }};
+                }
                 for (wi, wall) in walls.iter().enumerate() {
                     if let WallShape::Plane(pl) = &wall.shape {
                         // inline fast path: same arithmetic as Plane::contacts
                         let d = (xi - wall.displacement - pl.origin).dot(pl.normal);
                         if d < ri {
                             let ct = WallContact { feature: 0, normal: pl.normal, overlap: ri - d, point: xi - pl.normal * d, velocity: wall.velocity };
-                            apply(wi, materials.pair(mat[i], wall.material), &ct, &mut f, &mut tq);
+                            apply!(wi, materials.pair(mat[i], wall.material), &ct);
                         }
                         continue;
                     }
                     contacts.clear();
                     wall.contacts(xi, ri, contacts);
                     for ct in contacts.iter() {
-                        apply(wi, materials.pair(mat[i], wall.material), ct, &mut f, &mut tq);
+                        apply!(wi, materials.pair(mat[i], wall.material), ct);
                     }
                 }
                 f += gravity * mass[i];
