@@ -14,5 +14,6 @@ pub mod material;
 pub mod output;
 pub mod progress;
 pub mod scene;
+pub mod sim;
 pub mod stability;
 pub mod yaml;

@@ -4,6 +4,7 @@
 
 mod check;
 pub mod schema;
+mod simulate;
 
 use std::ffi::OsString;
 use std::path::PathBuf;
@@ -21,6 +22,22 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Run a scene and stream its tables into a run directory.
+    Simulate {
+        scene: PathBuf,
+        /// The run directory to create.
+        #[arg(long)]
+        out: PathBuf,
+        /// Worker threads (overrides the scene's `threads`).
+        #[arg(long)]
+        threads: Option<u32>,
+        /// No progress bar or log lines.
+        #[arg(long)]
+        quiet: bool,
+        /// Replace a run already in the run directory.
+        #[arg(long)]
+        overwrite: bool,
+    },
     /// Validate a scene without running it and print its derived numbers.
     Check {
         scene: PathBuf,
@@ -51,6 +68,9 @@ pub fn run(args: impl IntoIterator<Item = OsString>) -> i32 {
         }
     };
     let result = match cli.command {
+        Command::Simulate { scene, out, threads, quiet, overwrite } => {
+            simulate::run(&scene, &out, threads, quiet, overwrite)
+        }
         Command::Check { scene, json } => check::run(&scene, json),
         Command::Schema { which } => schema::run(which),
     };

@@ -157,6 +157,11 @@ impl Plate {
         }
     }
 
+    /// Whether a feature key is part of the plate (faces, aperture walls, rims), not a wall.
+    pub fn is_plate_feature(feature: u64) -> bool {
+        matches!(feature >> 56, kind::TOP_FACE | kind::BOTTOM_FACE | kind::HOLE_WALL | kind::TOP_RIM | kind::BOTTOM_RIM)
+    }
+
     /// The aperture whose opening contains (x, y), if any.
     pub fn hole_at(&self, x: f64, y: f64) -> Option<Hole> {
         let mut found = None;

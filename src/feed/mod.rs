@@ -85,31 +85,32 @@ impl Feeder {
         (0..self.classes.len()).map(|k| self.scheduled(k, t).saturating_sub(self.fed[k])).max().unwrap_or(0)
     }
 
-    /// Creates the particles due at time `t`, class by class in class order. `occupied(p, r)`
-    /// tells whether a sphere at `p` of radius `r` would overlap a particle already there
-    /// (including those created earlier in this call, which are passed to `created`).
-    pub fn feed(&mut self, t: f64, mut occupied: impl FnMut(DVec3, f64) -> bool, mut created: impl FnMut(NewParticle)) {
+    /// Creates the particles due at time `t`, class by class in class order.
+    /// `occupied(p, r, created)` tells whether a sphere at `p` of radius `r` would overlap a
+    /// particle already there; `created` are those made earlier in this call.
+    pub fn feed(&mut self, t: f64, mut occupied: impl FnMut(DVec3, f64, &[NewParticle]) -> bool) -> Vec<NewParticle> {
+        let mut created = Vec::new();
         for k in 0..self.classes.len() {
             let due = self.scheduled(k, t).saturating_sub(self.fed[k]);
             for _ in 0..due {
-                let Some(position) = self.draw_position(k, &mut occupied) else { break };
+                let Some(position) = self.draw_position(k, |p, r| occupied(p, r, &created)) else { break };
                 let class = &self.classes[k];
-                let particle = NewParticle {
+                created.push(NewParticle {
                     id: self.next_id,
                     class: k as u16,
                     position_m: position,
                     velocity_m_s: self.velocity,
                     radius_m: class.radius_m,
                     mass_kg: class.mass_kg,
-                };
+                });
                 self.next_id += 1;
                 self.fed[k] += 1;
-                created(particle);
             }
         }
+        created
     }
 
-    fn draw_position(&mut self, k: usize, occupied: &mut impl FnMut(DVec3, f64) -> bool) -> Option<DVec3> {
+    fn draw_position(&mut self, k: usize, mut occupied: impl FnMut(DVec3, f64) -> bool) -> Option<DVec3> {
         let r = self.classes[k].radius_m;
         let lo = self.box_min + DVec3::splat(r);
         let hi = self.box_max - DVec3::splat(r);
@@ -190,9 +191,7 @@ mod tests {
         let f = feed();
         let run = || {
             let mut feeder = Feeder::new(&f, 7, 100);
-            let mut out = Vec::new();
-            feeder.feed(0.05, |_, _| false, |p| out.push(p));
-            out
+            feeder.feed(0.05, |_, _, _| false)
         };
         let a = run();
         assert_eq!(a, run());
@@ -203,9 +202,7 @@ mod tests {
         }
         let other_seed = {
             let mut feeder = Feeder::new(&f, 8, 100);
-            let mut out = Vec::new();
-            feeder.feed(0.05, |_, _| false, |p| out.push(p));
-            out
+            feeder.feed(0.05, |_, _, _| false)
         };
         assert_ne!(a[0].position_m, other_seed[0].position_m);
     }
@@ -214,13 +211,10 @@ mod tests {
     fn a_full_box_makes_the_feeder_wait_and_report_its_lag() {
         let f = feed();
         let mut feeder = Feeder::new(&f, 1, 1);
-        let mut created = 0;
-        feeder.feed(0.01, |_, _| true, |_| created += 1);
-        assert_eq!(created, 0);
+        assert!(feeder.feed(0.01, |_, _, _| true).is_empty());
         // 0.6 * 0.01 / 3.054e-4 = 19.6 -> 19 fine particles are due
         assert_eq!(feeder.lag(0.01), 19);
-        feeder.feed(0.01, |_, _| false, |_| created += 1);
+        assert_eq!(feeder.feed(0.01, |_, _, _| false).len(), 19 + 1);
         assert_eq!(feeder.lag(0.01), 0);
-        assert_eq!(created, 19 + 1);
     }
 }

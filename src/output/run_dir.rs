@@ -7,9 +7,10 @@ use std::time::Instant;
 use crate::error::{Error, InputError};
 use crate::output::columns::{self, Column, SCHEMA_VERSION, Table};
 use crate::output::manifest::{self, Manifest, MassBalance, Status};
-use crate::output::part_writer::{PartOptions, TableWriter};
+use crate::output::part_writer::{PartOptions, TableStats, TableWriter};
 use crate::output::rows::{DiagnosticsRows, EventRows, StateRows};
 use crate::scene::Scene;
+use crate::scene::raw::StateColumn;
 
 /// How a run ended, for the final manifest.
 #[derive(Debug, Clone)]
@@ -30,6 +31,8 @@ pub struct RunDir {
     pub diagnostics: Option<TableWriter<DiagnosticsRows>>,
     manifest: Manifest,
     started: Instant,
+    scene_text: String,
+    final_states: Option<TableStats>,
 }
 
 impl RunDir {
@@ -51,12 +54,7 @@ impl RunDir {
         let options = PartOptions { part_size_bytes: outputs.part_size_bytes, ..options };
 
         let open = |table: Table, cols: Vec<Column>| -> Result<(Vec<Column>, Vec<(String, String)>), Error> {
-            let metadata = vec![
-                ("screenflow.scene".to_string(), scene_text.clone()),
-                ("screenflow.schema_version".to_string(), SCHEMA_VERSION.to_string()),
-                ("screenflow.table".to_string(), table.name().to_string()),
-                ("screenflow.units".to_string(), columns::units_json(&cols)),
-            ];
+            let metadata = table_metadata(&scene_text, table, &cols);
             Ok((cols, metadata))
         };
         let events = if outputs.events {
@@ -106,11 +104,54 @@ impl RunDir {
             tables: BTreeMap::new(),
         };
         manifest.write(path)?;
-        Ok(RunDir { path: path.to_path_buf(), events, states, diagnostics, manifest, started: Instant::now() })
+        Ok(RunDir {
+            path: path.to_path_buf(),
+            events,
+            states,
+            diagnostics,
+            manifest,
+            started: Instant::now(),
+            scene_text,
+            final_states: None,
+        })
+    }
+
+    /// Removes the run in `path` (its manifest and table folders), for `--overwrite`. A folder
+    /// that does not hold a run is left alone.
+    pub fn remove_previous(path: &Path) -> Result<(), Error> {
+        if !path.join("manifest.json").exists() {
+            return Ok(());
+        }
+        for table in ["events", "states", "diagnostics", "final_states", "checkpoint", "metrics"] {
+            let dir = path.join(table);
+            if dir.exists() {
+                std::fs::remove_dir_all(&dir).map_err(|e| Error::io(format!("cannot remove {}", dir.display()), e))?;
+            }
+        }
+        std::fs::remove_file(path.join("manifest.json"))
+            .map_err(|e| Error::io(format!("cannot remove {}", path.join("manifest.json").display()), e))
     }
 
     pub fn path(&self) -> &Path {
         &self.path
+    }
+
+    /// Writes the particles still in the domain at the end, with every states column, as the
+    /// table `final_states`.
+    pub fn write_final_states(&mut self, rows: StateRows) -> Result<(), Error> {
+        let cols = columns::states_for(&[StateColumn::Velocity, StateColumn::AngularVelocity, StateColumn::Size]);
+        let metadata = table_metadata(&self.scene_text, Table::States, &cols);
+        let writer = TableWriter::spawn(
+            &self.path.join("final_states"),
+            &cols,
+            columns::arrow_schema(&cols),
+            metadata,
+            PartOptions::default(),
+        )?;
+        writer.write(rows)?;
+        let stats = writer.finish()?;
+        self.final_states = Some(stats);
+        Ok(())
     }
 
     /// Closes every table and writes the final manifest. A writer error turns a complete run
@@ -130,6 +171,9 @@ impl RunDir {
         close("events", self.events.take().map(TableWriter::finish));
         close("states", self.states.take().map(TableWriter::finish));
         close("diagnostics", self.diagnostics.take().map(TableWriter::finish));
+        if let Some(stats) = self.final_states {
+            tables.insert("final_states".to_string(), stats);
+        }
 
         let wall = self.started.elapsed().as_secs_f64();
         let m = &mut self.manifest;
@@ -154,4 +198,14 @@ impl RunDir {
             None => Ok(self.manifest.clone()),
         }
     }
+}
+
+/// Key-value metadata of every Parquet file of a run.
+fn table_metadata(scene_text: &str, table: Table, cols: &[Column]) -> Vec<(String, String)> {
+    vec![
+        ("screenflow.scene".to_string(), scene_text.to_string()),
+        ("screenflow.schema_version".to_string(), SCHEMA_VERSION.to_string()),
+        ("screenflow.table".to_string(), table.name().to_string()),
+        ("screenflow.units".to_string(), columns::units_json(cols)),
+    ]
 }

@@ -7,4 +7,5 @@ mod fuzz_scenes;
 mod interop;
 mod run_dir;
 mod schemas;
+mod simulate;
 mod writer;

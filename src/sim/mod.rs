@@ -1,0 +1,286 @@
+//! `simulate`: a scene stepped by the DEM world, its tables streamed into the run directory.
+//!
+//! Per step: the feeder creates the particles due (screens), the world steps, the screen
+//! detects the events of the step; every diagnostics and states interval a row (or rows) is
+//! written; every [`GUARD_EVERY`] steps the guard checks the state. A guard violation stops the
+//! run with exit code 1, naming the particle, the time and the cause; every file written so far
+//! stays complete and readable, and the manifest says `failed`.
+
+pub mod screen;
+pub mod setup;
+
+use std::path::Path;
+use std::time::Instant;
+
+use dem::{GuardLimits, World};
+
+use crate::check;
+use crate::error::Error;
+use crate::output::manifest::{Manifest, MassBalance, Status};
+use crate::output::rows::{DiagnosticsRow, DiagnosticsRows, Event, EventKind, EventRows, StateRows};
+use crate::output::{PartOptions, RunDir, RunOutcome};
+use crate::progress::{Progress, Snapshot};
+use crate::scene::Scene;
+use crate::scene::raw::StateColumn;
+use screen::Screen;
+
+/// Steps between two guard checks.
+pub const GUARD_EVERY: u64 = 100;
+/// Events are handed to the writer in chunks of this many rows.
+const EVENT_CHUNK: usize = 8192;
+/// Steps between two progress updates.
+const PROGRESS_EVERY: u64 = 1000;
+
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    /// Overrides the scene's thread count.
+    pub threads: Option<u32>,
+    pub quiet: bool,
+}
+
+/// Guard limits of a scene: overlaps beyond half the radius, or speeds beyond ten times the
+/// largest expected impact speed (and at least 20 m/s), are not physical for these materials.
+pub fn guard_limits(report: &check::Report) -> GuardLimits {
+    GuardLimits { max_overlap_fraction: 0.95, max_speed: (10.0 * report.impact_speed_m_s).max(20.0) }
+}
+
+/// Runs `scene` into `out`.
+pub fn run(scene: &Scene, out: &Path, options: &RunOptions) -> Result<Manifest, Error> {
+    let report = check::report(scene);
+    check::require_stable(&report)?;
+    let threads = options.threads.unwrap_or(scene.threads).max(1);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads as usize)
+        .build()
+        .map_err(|e| Error::Run(format!("cannot start {threads} threads: {e}")))?;
+    let run_dir = RunDir::create(out, scene, threads, PartOptions::default())?;
+    pool.install(|| Runner::new(scene, &report, options).run(run_dir))
+}
+
+struct Runner<'a> {
+    scene: &'a Scene,
+    world: World,
+    screen: Option<Screen>,
+    limits: GuardLimits,
+    quiet: bool,
+    events: Vec<Event>,
+    balance: MassBalance,
+    particle_steps: u64,
+}
+
+impl<'a> Runner<'a> {
+    fn new(scene: &'a Scene, report: &check::Report, options: &RunOptions) -> Self {
+        let smallest = smallest_radius(scene);
+        let mut world = setup::world(scene, smallest);
+        let screen = scene.deck.as_ref().map(|deck| Screen::new(scene, deck, &mut world));
+        let mut events = Vec::new();
+        let mut balance = MassBalance::default();
+        // particles from a file are fed at t = 0
+        if scene.particles.is_some() {
+            let p = world.particles();
+            for i in 0..p.len() {
+                balance.fed_count += 1;
+                balance.fed_mass_kg += p.masses()[i];
+                if scene.outputs.events {
+                    events.push(Event {
+                        time_s: 0.0,
+                        kind: EventKind::Feed,
+                        particle_id: p.ids()[i],
+                        size_class: 0,
+                        size_mm: p.radii()[i] * 2e3,
+                        mass_kg: p.masses()[i],
+                        position_m: p.positions()[i].to_array(),
+                        velocity_m_s: p.velocities()[i].to_array(),
+                        lost_reason: None,
+                    });
+                }
+            }
+        }
+        Runner {
+            scene,
+            world,
+            screen,
+            limits: guard_limits(report),
+            quiet: options.quiet,
+            events,
+            balance,
+            particle_steps: 0,
+        }
+    }
+
+    fn run(mut self, mut run_dir: RunDir) -> Result<Manifest, Error> {
+        let scene = self.scene;
+        let dt = scene.dt_s;
+        let steps_per = |interval: f64| ((interval / dt).round() as u64).max(1);
+        let diagnostics_every = scene.outputs.diagnostics.as_ref().map(|d| steps_per(d.interval_s));
+        let states_every = scene.outputs.states.as_ref().map(|s| steps_per(s.interval_s));
+        let mut progress = Progress::new(scene.steps, dt, self.quiet);
+        let started = Instant::now();
+        let mut last_diag = (Instant::now(), 0u64);
+        let mut failure: Option<String> = None;
+
+        if states_every.is_some() {
+            self.write_states(&run_dir, 0.0)?;
+        }
+        for step in 1..=scene.steps {
+            let t = step as f64 * dt;
+            if let Some(screen) = &mut self.screen {
+                screen.feed(&mut self.world, step, t, &mut self.events);
+            }
+            self.world.step();
+            self.particle_steps += self.world.particles().len() as u64;
+            if let Some(screen) = &mut self.screen {
+                screen.detect(&self.world, t, &mut self.events);
+            }
+            if self.events.len() >= EVENT_CHUNK {
+                self.flush_events(&run_dir)?;
+            }
+            if step % GUARD_EVERY == 0 || step == scene.steps {
+                if let Err(v) = self.world.check(&self.limits) {
+                    failure = Some(format!("the run went unstable: {v}"));
+                    break;
+                }
+            }
+            if diagnostics_every.is_some_and(|n| step % n == 0) {
+                let row = self.diagnostics_row(step, t, started, &mut last_diag);
+                if let Some(w) = &run_dir.diagnostics {
+                    w.write(DiagnosticsRows(vec![row]))?;
+                }
+            }
+            if states_every.is_some_and(|n| step % n == 0) {
+                self.write_states(&run_dir, t)?;
+            }
+            if step % PROGRESS_EVERY == 0 {
+                progress.update(self.snapshot(step));
+            }
+        }
+        self.flush_events(&run_dir)?;
+        let steps_done = self.world.step_count();
+        progress.finish(self.snapshot(steps_done));
+
+        // the particles created in the last batch join the world, the terminated ones leave it
+        if let Some(screen) = &mut self.screen {
+            screen.apply_changes(&mut self.world);
+        }
+        let balance = match &self.screen {
+            Some(screen) => screen.final_balance(&self.world),
+            None => MassBalance {
+                on_deck_count: self.world.particles().len() as u64,
+                on_deck_mass_kg: self.world.particles().masses().iter().sum(),
+                ..self.balance
+            },
+        };
+        let all = [StateColumn::Velocity, StateColumn::AngularVelocity, StateColumn::Size];
+        run_dir.write_final_states(self.state_rows(steps_done as f64 * dt, &all))?;
+        let outcome = RunOutcome {
+            status: if failure.is_some() { Status::Failed } else { Status::Complete },
+            error: failure.clone(),
+            steps: steps_done,
+            simulated_time_s: steps_done as f64 * dt,
+            particle_steps: self.particle_steps,
+            mass_balance: balance,
+        };
+        let manifest = run_dir.finish(outcome)?;
+        if let Some(message) = failure {
+            return Err(Error::Run(message));
+        }
+        if !manifest.mass_balance_closes {
+            return Err(Error::Run(format!("the mass balance does not close: {:?}", manifest.mass_balance)));
+        }
+        Ok(manifest)
+    }
+
+    fn snapshot(&self, step: u64) -> Snapshot {
+        Snapshot { step, particles_alive: self.world.particles().len() as u64, particle_steps: self.particle_steps }
+    }
+
+    fn flush_events(&mut self, run_dir: &RunDir) -> Result<(), Error> {
+        if self.events.is_empty() {
+            return Ok(());
+        }
+        let rows = EventRows(std::mem::take(&mut self.events));
+        match &run_dir.events {
+            Some(w) => w.write(rows),
+            None => Ok(()),
+        }
+    }
+
+    fn diagnostics_row(&self, step: u64, t: f64, started: Instant, last: &mut (Instant, u64)) -> DiagnosticsRow {
+        let stats = self.world.contact_stats();
+        let balance = self.screen.as_ref().map_or(self.balance, |s| s.balance);
+        let (by_class, on_deck) = match &self.screen {
+            Some(s) => {
+                let by_class = s.hold_up_by_class(&self.world);
+                let total = by_class.iter().sum();
+                (by_class, total)
+            }
+            None => {
+                let total: f64 = self.world.particles().masses().iter().sum();
+                (vec![total], total)
+            }
+        };
+        let now = Instant::now();
+        let interval = now.duration_since(last.0).as_secs_f64();
+        let rate = if interval > 0.0 { (self.particle_steps - last.1) as f64 / interval } else { 0.0 };
+        *last = (now, self.particle_steps);
+        DiagnosticsRow {
+            time_s: t,
+            step,
+            particles_alive: self.world.particles().len() as u64,
+            fed_count: balance.fed_count,
+            passed_count: balance.passed_count,
+            discharged_count: balance.discharged_count,
+            lost_count: balance.lost_count,
+            fed_mass_kg: balance.fed_mass_kg,
+            passed_mass_kg: balance.passed_mass_kg,
+            discharged_mass_kg: balance.discharged_mass_kg,
+            lost_mass_kg: balance.lost_mass_kg,
+            on_deck_mass_kg: on_deck,
+            on_deck_mass_by_class_kg: by_class,
+            kinetic_energy_j: self.world.kinetic_energy(),
+            max_overlap_fraction: stats.max_overlap_fraction,
+            contacts: (stats.pair_contacts + stats.wall_contacts) as u64,
+            wall_time_s: now.duration_since(started).as_secs_f64(),
+            particle_steps_per_s: rate,
+        }
+    }
+
+    fn write_states(&self, run_dir: &RunDir, t: f64) -> Result<(), Error> {
+        let (Some(w), Some(s)) = (&run_dir.states, &self.scene.outputs.states) else { return Ok(()) };
+        w.write(self.state_rows(t, &s.columns))
+    }
+
+    /// States of the particles in the world (deck frame for screens), in id order.
+    fn state_rows(&self, t: f64, groups: &[StateColumn]) -> StateRows {
+        let p = self.world.particles();
+        let mut order: Vec<usize> = (0..p.len()).collect();
+        order.sort_by_key(|&i| p.ids()[i]);
+        if let Some(screen) = &self.screen {
+            order.retain(|&i| screen.is_on_deck(p.ids()[i]));
+        }
+        let axes = |v: dem::DVec3| match &self.screen {
+            Some(s) => s.frame().to_deck(v).to_array(),
+            None => v.to_array(),
+        };
+        let class_of = |i: usize| self.screen.as_ref().and_then(|s| s.meta.get(&p.ids()[i])).map_or(0, |m| m.class);
+        StateRows {
+            time_s: vec![t; order.len()],
+            particle_id: order.iter().map(|&i| p.ids()[i]).collect(),
+            position_m: order.iter().map(|&i| axes(p.positions()[i])).collect(),
+            velocity_m_s: groups
+                .contains(&StateColumn::Velocity)
+                .then(|| order.iter().map(|&i| axes(p.velocities()[i])).collect()),
+            angular_velocity_rad_s: groups
+                .contains(&StateColumn::AngularVelocity)
+                .then(|| order.iter().map(|&i| axes(p.omegas()[i])).collect()),
+            size_class: groups.contains(&StateColumn::Size).then(|| order.iter().map(|&i| class_of(i)).collect()),
+            radius_m: groups.contains(&StateColumn::Size).then(|| order.iter().map(|&i| p.radii()[i]).collect()),
+        }
+    }
+}
+
+fn smallest_radius(scene: &Scene) -> f64 {
+    let feed = scene.feed.iter().flat_map(|f| f.classes.iter().map(|c| c.radius_m));
+    let file = scene.particles.iter().map(|p| p.min_radius_m);
+    feed.chain(file).fold(f64::INFINITY, f64::min)
+}

@@ -1,0 +1,353 @@
+//! The screen in the world: the deck frame, the deck as a wall of the DEM world, the feeder,
+//! and the events of every particle's life.
+//!
+//! World frame: x horizontal downstream, z up. The deck frame has its origin at the feed end of
+//! the top surface, on the side wall at y = 0, with the deck at its mean position; its x axis
+//! points down the incline: e_x = (cos a, 0, -sin a), e_z = (sin a, 0, cos a).
+//!
+//! Events are stamped with the time of the step in which they happen. Feed: the particle is
+//! created (fed) at its scheduled step, in the feed box; it joins the DEM world at the next
+//! batch of changes (at most [`APPLY_EVERY`] steps later, so the neighbour list is not rebuilt
+//! for every single particle). Pass: the centre went below the underside of the plate (it can
+//! only have gone through an aperture). Discharge: the centre went past the discharge end.
+//! Lost: over a side wall or the back wall, or far out of the domain. A particle with a terminal
+//! event leaves the world at the next batch of changes; until then it moves on as before and
+//! gets no second event.
+
+use std::cell::RefCell;
+use std::collections::{HashMap, HashSet};
+
+use dem::{DVec3, Motion as DemMotion, ParticleInit, Wall, WallContact, WallGeometry, WallShape, World};
+
+use crate::deck::{Plate, PlateContact};
+use crate::feed::{Feeder, NewParticle};
+use crate::output::manifest::MassBalance;
+use crate::output::rows::{Event, EventKind, LostReason};
+use crate::scene::Scene;
+use crate::scene::model::Deck;
+
+/// Steps between batches of particle insertions and removals.
+pub const APPLY_EVERY: u64 = 50;
+/// A particle whose centre is this far above the deck (deck frame z) has left the domain, m.
+pub const DOMAIN_HEIGHT_M: f64 = 2.0;
+
+/// The deck frame in the world, at the deck's mean position.
+#[derive(Debug, Clone, Copy)]
+pub struct DeckFrame {
+    pub ex: DVec3,
+    pub ey: DVec3,
+    pub ez: DVec3,
+}
+
+impl DeckFrame {
+    pub fn new(incline_rad: f64) -> Self {
+        let (s, c) = incline_rad.sin_cos();
+        DeckFrame { ex: DVec3::new(c, 0.0, -s), ey: DVec3::Y, ez: DVec3::new(s, 0.0, c) }
+    }
+    /// World point to deck coordinates.
+    #[inline]
+    pub fn to_deck(&self, p: DVec3) -> DVec3 {
+        DVec3::new(p.dot(self.ex), p.dot(self.ey), p.dot(self.ez))
+    }
+    /// Deck coordinates (or a deck-frame vector) to the world.
+    #[inline]
+    pub fn to_world(&self, d: DVec3) -> DVec3 {
+        self.ex * d.x + self.ey * d.y + self.ez * d.z
+    }
+}
+
+/// The perforated plate and its walls as a wall of the DEM world (its motion is the vibration).
+struct DeckGeometry {
+    plate: Plate,
+    frame: DeckFrame,
+}
+
+thread_local! {
+    static PLATE_CONTACTS: RefCell<Vec<PlateContact>> = const { RefCell::new(Vec::new()) };
+}
+
+impl WallGeometry for DeckGeometry {
+    fn contacts(&self, centre: DVec3, radius: f64, out: &mut Vec<WallContact>) {
+        let local = self.frame.to_deck(centre);
+        // cheap reject: far above the walls' tops, or far below the plate
+        if local.z > self.plate.side_wall_height_m.max(self.plate.back_wall_height_m) + radius
+            || local.z < -self.plate.thickness_m - radius
+        {
+            return;
+        }
+        PLATE_CONTACTS.with_borrow_mut(|buffer| {
+            buffer.clear();
+            self.plate.contacts(local, radius, buffer);
+            out.extend(buffer.iter().map(|c| WallContact {
+                feature: c.feature,
+                normal: self.frame.to_world(c.normal),
+                overlap: c.overlap,
+                point: self.frame.to_world(c.point),
+                velocity: DVec3::ZERO,
+            }));
+        });
+    }
+}
+
+/// What the run knows of a particle beyond its physics.
+#[derive(Debug, Clone, Copy)]
+pub struct ParticleMeta {
+    pub class: u16,
+    pub size_mm: f64,
+    pub mass_kg: f64,
+}
+
+/// The screen: deck, feeder and the bookkeeping of events.
+pub struct Screen {
+    frame: DeckFrame,
+    plate: Plate,
+    deck_wall: usize,
+    feeder: Feeder,
+    material: u16,
+    pub meta: HashMap<u64, ParticleMeta>,
+    untouched: HashSet<u64>,
+    terminated: HashSet<u64>,
+    pending_add: Vec<NewParticle>,
+    pending_remove: Vec<u64>,
+    /// Indices of world particles near the feed box, and the neighbour build they belong to.
+    near_box: Vec<usize>,
+    membership_builds: u64,
+    box_min: DVec3,
+    box_max: DVec3,
+    largest_radius_m: f64,
+    pub balance: MassBalance,
+    pub class_count: usize,
+}
+
+impl Screen {
+    /// Adds the deck to `world` and prepares the feeder.
+    pub fn new(scene: &Scene, deck: &Deck, world: &mut World) -> Screen {
+        let frame = DeckFrame::new(deck.incline_rad);
+        let plate = Plate::new(deck);
+        let motion = match &scene.vibration {
+            Some(v) => {
+                DemMotion::sinusoidal(DVec3::from(v.direction_world), v.amplitude_m, v.frequency_hz, v.phase_rad)
+            }
+            None => DemMotion::Static,
+        };
+        let geometry = DeckGeometry { plate: plate.clone(), frame };
+        let deck_wall =
+            world.add_wall(Wall::new(WallShape::Custom(Box::new(geometry)), deck.material as u16).with_motion(motion));
+        let feed = scene.feed.as_ref().expect("a screen scene has a feed (resolve checks)");
+        let largest_radius_m = feed.classes.iter().map(|c| c.radius_m).fold(0.0, f64::max);
+        Screen {
+            frame,
+            plate,
+            deck_wall,
+            feeder: Feeder::new(feed, scene.seed, 1),
+            material: feed.material as u16,
+            meta: HashMap::new(),
+            untouched: HashSet::new(),
+            terminated: HashSet::new(),
+            pending_add: Vec::new(),
+            pending_remove: Vec::new(),
+            near_box: Vec::new(),
+            membership_builds: u64::MAX,
+            box_min: DVec3::from(feed.box_min_m),
+            box_max: DVec3::from(feed.box_max_m),
+            largest_radius_m,
+            balance: MassBalance::default(),
+            class_count: feed.classes.len(),
+        }
+    }
+
+    pub fn frame(&self) -> &DeckFrame {
+        &self.frame
+    }
+
+    /// Particles fed and not terminated: in the world or about to join it.
+    pub fn on_deck_count(&self, world: &World) -> u64 {
+        (world.particles().len() - self.pending_remove.len() + self.pending_add.len()) as u64
+    }
+
+    /// Creates the particles due at time `t` (step `step`), emitting their feed events; applies
+    /// the pending insertions and removals once per batch.
+    pub fn feed(&mut self, world: &mut World, step: u64, t: f64, events: &mut Vec<Event>) {
+        if world.neighbor_builds() != self.membership_builds || step % APPLY_EVERY == 0 {
+            self.refresh_box_membership(world);
+        }
+        let (frame, near_box, pending) = (&self.frame, &self.near_box, &self.pending_add);
+        let particles = world.particles();
+        let (positions, radii) = (particles.positions(), particles.radii());
+        let overlaps = |p: DVec3, r: f64, q: DVec3, rq: f64| (p - q).length_squared() < (r + rq) * (r + rq);
+        let created = self.feeder.feed(t, |p, r, new| {
+            near_box.iter().any(|&i| overlaps(p, r, frame.to_deck(positions[i]), radii[i]))
+                || pending.iter().chain(new).any(|n| overlaps(p, r, n.position_m, n.radius_m))
+        });
+        for n in created {
+            events.push(Event {
+                time_s: t,
+                kind: EventKind::Feed,
+                particle_id: n.id,
+                size_class: n.class,
+                size_mm: n.radius_m * 2e3,
+                mass_kg: n.mass_kg,
+                position_m: n.position_m.to_array(),
+                velocity_m_s: n.velocity_m_s.to_array(),
+                lost_reason: None,
+            });
+            self.balance.fed_count += 1;
+            self.balance.fed_mass_kg += n.mass_kg;
+            self.meta.insert(n.id, ParticleMeta { class: n.class, size_mm: n.radius_m * 2e3, mass_kg: n.mass_kg });
+            self.untouched.insert(n.id);
+            self.pending_add.push(n);
+        }
+        // New particles join the world at once, at positions checked against the current
+        // state; removals wait for the batch.
+        if step % APPLY_EVERY == 0 {
+            self.apply_changes(world);
+        } else {
+            self.insert_pending(world);
+        }
+    }
+
+    /// Inserts the created particles into the world and removes the terminated ones.
+    pub fn apply_changes(&mut self, world: &mut World) {
+        if !self.pending_remove.is_empty() {
+            world.remove_ids(&self.pending_remove);
+            for id in self.pending_remove.drain(..) {
+                self.meta.remove(&id);
+                self.terminated.remove(&id);
+                self.untouched.remove(&id);
+            }
+        }
+        self.insert_pending(world);
+    }
+
+    fn insert_pending(&mut self, world: &mut World) {
+        for n in self.pending_add.drain(..) {
+            world.add_particle(ParticleInit {
+                id: n.id,
+                position: self.frame.to_world(n.position_m),
+                velocity: self.frame.to_world(n.velocity_m_s),
+                omega: DVec3::ZERO,
+                radius: n.radius_m,
+                material: self.material,
+            });
+        }
+    }
+
+    /// Indices of the world's particles near the feed box; valid until the particles are
+    /// reordered (a neighbour rebuild) or removed (a batch of changes).
+    fn refresh_box_membership(&mut self, world: &World) {
+        // A particle moves well under this margin between two refreshes.
+        let margin = DVec3::splat(2.0 * self.largest_radius_m + 0.02);
+        let (lo, hi) = (self.box_min - margin, self.box_max + margin);
+        self.near_box.clear();
+        for (i, x) in world.particles().positions().iter().enumerate() {
+            let d = self.frame.to_deck(*x);
+            if d.cmpge(lo).all() && d.cmple(hi).all() {
+                self.near_box.push(i);
+            }
+        }
+        self.membership_builds = world.neighbor_builds();
+    }
+
+    /// Detects the events of the step just done at time `t`.
+    pub fn detect(&mut self, world: &World, t: f64, events: &mut Vec<Event>) {
+        let p = world.particles();
+        let (ids, positions, velocities) = (p.ids(), p.positions(), p.velocities());
+        // first touch of the plate (faces, aperture walls, rims; not the side or back walls)
+        for c in world.wall_contacts() {
+            if c.wall as usize != self.deck_wall || !Plate::is_plate_feature(c.feature) {
+                continue;
+            }
+            let i = c.particle as usize;
+            if self.untouched.remove(&ids[i]) {
+                events.push(self.event(EventKind::DeckContact, ids[i], positions[i], velocities[i], t, None));
+            }
+        }
+        let (length, width, thickness) = (self.plate.length_m, self.plate.width_m, self.plate.thickness_m);
+        for i in 0..ids.len() {
+            let d = self.frame.to_deck(positions[i]);
+            let outcome = if d.x > length {
+                Some((EventKind::Discharge, None))
+            } else if d.z < -thickness {
+                if d.x >= 0.0 && d.y >= 0.0 && d.y <= width {
+                    Some((EventKind::Pass, None))
+                } else {
+                    Some((EventKind::Lost, Some(LostReason::BelowDeck)))
+                }
+            } else if d.y < 0.0 || d.y > width || d.x < 0.0 {
+                Some((EventKind::Lost, Some(LostReason::OverWall)))
+            } else if d.z > DOMAIN_HEIGHT_M {
+                Some((EventKind::Lost, Some(LostReason::OutOfDomain)))
+            } else {
+                None
+            };
+            let Some((kind, reason)) = outcome else { continue };
+            let id = ids[i];
+            if !self.terminated.insert(id) {
+                continue;
+            }
+            let event = self.event(kind, id, positions[i], velocities[i], t, reason);
+            let mass = event.mass_kg;
+            match kind {
+                EventKind::Pass => {
+                    self.balance.passed_count += 1;
+                    self.balance.passed_mass_kg += mass;
+                }
+                EventKind::Discharge => {
+                    self.balance.discharged_count += 1;
+                    self.balance.discharged_mass_kg += mass;
+                }
+                _ => {
+                    self.balance.lost_count += 1;
+                    self.balance.lost_mass_kg += mass;
+                }
+            }
+            events.push(event);
+            self.pending_remove.push(id);
+        }
+    }
+
+    fn event(&self, kind: EventKind, id: u64, x: DVec3, v: DVec3, t: f64, reason: Option<LostReason>) -> Event {
+        let meta = self.meta[&id];
+        Event {
+            time_s: t,
+            kind,
+            particle_id: id,
+            size_class: meta.class,
+            size_mm: meta.size_mm,
+            mass_kg: meta.mass_kg,
+            position_m: self.frame.to_deck(x).to_array(),
+            velocity_m_s: self.frame.to_deck(v).to_array(),
+            lost_reason: reason,
+        }
+    }
+
+    /// Mass on the deck now per size class (terminated particles excluded), kg.
+    pub fn hold_up_by_class(&self, world: &World) -> Vec<f64> {
+        let mut by_class = vec![0.0; self.class_count];
+        for id in world.particles().ids() {
+            if self.terminated.contains(id) {
+                continue;
+            }
+            if let Some(m) = self.meta.get(id) {
+                by_class[m.class as usize] += m.mass_kg;
+            }
+        }
+        for n in &self.pending_add {
+            by_class[n.class as usize] += n.mass_kg;
+        }
+        by_class
+    }
+
+    /// The final balance, after [`Screen::apply_changes`]: every particle in the world is on the deck.
+    pub fn final_balance(&self, world: &World) -> MassBalance {
+        let mut b = self.balance;
+        b.on_deck_mass_kg = self.hold_up_by_class(world).iter().sum();
+        b.on_deck_count = self.on_deck_count(world);
+        b
+    }
+
+    /// Whether a particle of the world has not had its terminal event.
+    pub fn is_on_deck(&self, id: u64) -> bool {
+        !self.terminated.contains(&id)
+    }
+}

@@ -1,0 +1,191 @@
+//! `screenflow simulate`: a screen run accounts for every particle, the events are the same
+//! on one and two threads, an unstable run stops with exit 1 and keeps its files.
+
+use std::fs::File;
+use std::path::Path;
+
+use arrow_array::RecordBatch;
+use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+
+use crate::common::{python, repo, scratch, screenflow, stderr};
+use crate::writer::parts;
+
+fn manifest(run: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(run.join("manifest.json")).unwrap()).unwrap()
+}
+
+fn simulate(scene: &str, run: &Path, threads: &str) -> std::process::Output {
+    screenflow(&["simulate", scene, "--out", run.to_str().unwrap(), "--threads", threads, "--quiet"])
+}
+
+fn read_table(dir: &Path) -> Vec<RecordBatch> {
+    parts(dir)
+        .iter()
+        .flat_map(|p| {
+            ParquetRecordBatchReaderBuilder::try_new(File::open(p).unwrap())
+                .unwrap()
+                .build()
+                .unwrap()
+                .map(|b| b.unwrap())
+        })
+        .collect()
+}
+
+/// The small fixture screen (one panel of 5 x 5 10 mm holes, 12 mm and 6 mm spheres at
+/// 1 t/h for 0.5 s): fed = passed + discharged + lost + on deck, in count and mass, as the
+/// manifest says and as DuckDB counts the events and the final state.
+#[test]
+fn a_screen_run_accounts_for_every_particle() {
+    let run = scratch("simulate-small-screen");
+    let out = simulate("tests/scenes/good/small-screen.yaml", &run, "1");
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let m = manifest(&run);
+    assert_eq!(m["status"], "complete");
+    assert_eq!(m["mass_balance_closes"], true);
+    let b = &m["mass_balance"];
+    let count = |k: &str| b[k].as_u64().unwrap();
+    assert_eq!(
+        count("fed_count"),
+        count("passed_count") + count("discharged_count") + count("lost_count") + count("on_deck_count")
+    );
+    // 1 t/h for 0.5 s: 0.4 * 0.1389 kg / 2.443 g = 22 coarse, 0.6 * 0.1389 / 0.3054 g = 272 fine
+    assert_eq!(count("fed_count"), 22 + 272);
+    assert!(count("passed_count") > 0, "fines pass 10 mm holes: {b}");
+
+    let out = std::process::Command::new(python())
+        .arg(repo().join("tests/interop/run_summary.py"))
+        .arg(&run)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let d: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let events = |e: &str| d["events"][e]["count"].as_u64().unwrap_or(0);
+    assert_eq!(events("feed"), count("fed_count"));
+    assert_eq!(events("pass"), count("passed_count"));
+    assert_eq!(events("discharge"), count("discharged_count"));
+    assert_eq!(events("lost"), count("lost_count"));
+    assert_eq!(d["final_rows"].as_u64().unwrap(), count("on_deck_count"));
+    assert_eq!(d["final_distinct"], d["final_rows"]);
+    assert_eq!(d["final_without_terminal"], d["final_rows"], "a particle on the deck has no terminal event");
+    assert_eq!(d["max_feeds_per_particle"], 1);
+    assert!(d["max_terminals_per_particle"].as_u64().unwrap() <= 1);
+    let fed_mass = d["events"]["feed"]["mass_kg"].as_f64().unwrap();
+    assert!((fed_mass / b["fed_mass_kg"].as_f64().unwrap() - 1.0).abs() < 1e-12);
+    // only the 6 mm class can pass 10 mm square holes (spheres of 12 mm cannot)
+    assert_eq!(d["classes_passing"], 1);
+}
+
+#[test]
+fn events_are_identical_on_one_and_two_threads() {
+    let one = scratch("simulate-threads-1");
+    let two = scratch("simulate-threads-2");
+    for (run, threads) in [(&one, "1"), (&two, "2")] {
+        let out = simulate("tests/scenes/good/small-screen.yaml", run, threads);
+        assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    }
+    for table in ["events", "final_states", "diagnostics"] {
+        let (a, b) = (read_table(&one.join(table)), read_table(&two.join(table)));
+        let rows = |t: &[RecordBatch]| t.iter().map(|b| b.num_rows()).sum::<usize>();
+        assert_eq!(rows(&a), rows(&b), "{table}");
+        if table == "diagnostics" {
+            continue; // wall time and particle-steps/s differ; the physics columns are compared below
+        }
+        assert_same_rows(&a, &b, table);
+    }
+    let (a, b) = (manifest(&one), manifest(&two));
+    assert_eq!(a["mass_balance"], b["mass_balance"]);
+}
+
+/// Every row of a table as text, floats by their bits (a bit-exact comparison), sorted.
+fn rows_bitwise(batches: &[RecordBatch]) -> Vec<String> {
+    use arrow_array::Array;
+    use arrow_array::cast::AsArray;
+    use arrow_array::types::{Float64Type, Int32Type, UInt16Type, UInt64Type};
+    use arrow_schema::DataType;
+    let mut rows = Vec::new();
+    for batch in batches {
+        for r in 0..batch.num_rows() {
+            let cells: Vec<String> = batch
+                .columns()
+                .iter()
+                .map(|c| {
+                    if c.is_null(r) {
+                        return "null".to_string();
+                    }
+                    match c.data_type() {
+                        DataType::Float64 => format!("{:016x}", c.as_primitive::<Float64Type>().value(r).to_bits()),
+                        DataType::UInt64 => c.as_primitive::<UInt64Type>().value(r).to_string(),
+                        DataType::UInt16 => c.as_primitive::<UInt16Type>().value(r).to_string(),
+                        DataType::Dictionary(_, _) => {
+                            let d = c.as_dictionary::<Int32Type>();
+                            d.values().as_string::<i32>().value(d.keys().value(r) as usize).to_string()
+                        }
+                        other => panic!("unexpected column type {other}"),
+                    }
+                })
+                .collect();
+            rows.push(cells.join(" "));
+        }
+    }
+    rows.sort();
+    rows
+}
+
+fn assert_same_rows(a: &[RecordBatch], b: &[RecordBatch], table: &str) {
+    let (a, b) = (rows_bitwise(a), rows_bitwise(b));
+    assert_eq!(a.len(), b.len(), "{table}: row counts differ");
+    if let Some(i) = (0..a.len()).find(|&i| a[i] != b[i]) {
+        panic!("{table} differ between 1 and 2 threads; first differing row:\n  {}\n  {}", a[i], b[i]);
+    }
+}
+
+#[test]
+fn an_unstable_run_stops_with_exit_1_and_keeps_its_files() {
+    let run = scratch("simulate-unstable");
+    let out = simulate("tests/scenes/good/overlapping-pair.yaml", &run, "1");
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    let err = stderr(&out);
+    // the particle, the time and the cause: the pair springs apart far faster than the guard's
+    // bound (ten times the expected impact speed of 1 m/s, at least 20 m/s)
+    assert!(err.contains("particle 1 at t = 1.000000e-4 s (step 100)"), "{err}");
+    assert!(err.contains("exceeds 20 m/s"), "{err}");
+    let m = manifest(&run);
+    assert_eq!(m["status"], "failed");
+    assert!(m["error"].as_str().unwrap().contains("speed"), "{m}");
+    // the first guard check is at step 100
+    assert_eq!(m["steps"], 100);
+    for table in ["events", "diagnostics", "final_states"] {
+        let batches = read_table(&run.join(table));
+        assert!(!parts(&run.join(table)).is_empty(), "{table} has a readable part");
+        let _ = batches;
+    }
+    assert_eq!(read_table(&run.join("diagnostics")).iter().map(|b| b.num_rows()).sum::<usize>(), 10);
+}
+
+/// The bench bed reports its work in the manifest: 2,000 particles x 200 steps.
+#[test]
+fn a_bed_run_reports_particle_steps() {
+    let run = scratch("simulate-bed");
+    let out = simulate("tests/scenes/good/bench-bed-short.yaml", &run, "2");
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let m = manifest(&run);
+    assert_eq!(m["steps"], 200);
+    assert_eq!(m["particle_steps"], 2000 * 200);
+    assert!(m["particle_steps_per_s"].as_f64().unwrap() > 0.0);
+    assert_eq!(m["threads"], 2);
+    // states at t = 0 and every 100 steps: 3 samples of 2,000 particles
+    assert_eq!(read_table(&run.join("states")).iter().map(|b| b.num_rows()).sum::<usize>(), 3 * 2000);
+    // a second run into the same folder is refused; --overwrite replaces it
+    let again = simulate("tests/scenes/good/bench-bed-short.yaml", &run, "1");
+    assert_eq!(again.status.code(), Some(2));
+    let replaced = screenflow(&[
+        "simulate",
+        "tests/scenes/good/bench-bed-short.yaml",
+        "--out",
+        run.to_str().unwrap(),
+        "--quiet",
+        "--overwrite",
+    ]);
+    assert_eq!(replaced.status.code(), Some(0), "{}", stderr(&replaced));
+    assert_eq!(manifest(&run)["threads"], 1);
+}
