@@ -138,6 +138,13 @@ impl<'a> Runner<'a> {
             if step % GUARD_EVERY == 0 || step == scene.steps {
                 if let Err(v) = self.world.check(&self.limits) {
                     failure = Some(format!("the run went unstable: {v}"));
+                    // the state at the failure, for the post-mortem
+                    if diagnostics_every.is_some() {
+                        let row = self.diagnostics_row(step, t, started, &mut last_diag);
+                        if let Some(w) = &run_dir.diagnostics {
+                            w.write(DiagnosticsRows(vec![row]))?;
+                        }
+                    }
                     break;
                 }
             }

@@ -159,6 +159,7 @@ fn an_unstable_run_stops_with_exit_1_and_keeps_its_files() {
         assert!(!parts(&run.join(table)).is_empty(), "{table} has a readable part");
         let _ = batches;
     }
+    // a row every 10 steps up to step 90, and the state at the failure (step 100)
     assert_eq!(read_table(&run.join("diagnostics")).iter().map(|b| b.num_rows()).sum::<usize>(), 10);
 }
 
