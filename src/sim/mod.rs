@@ -139,20 +139,12 @@ impl<'a> Runner<'a> {
                 if let Err(v) = self.world.check(&self.limits) {
                     failure = Some(format!("the run went unstable: {v}"));
                     // the state at the failure, for the post-mortem
-                    if diagnostics_every.is_some() {
-                        let row = self.diagnostics_row(step, t, started, &mut last_diag);
-                        if let Some(w) = &run_dir.diagnostics {
-                            w.write(DiagnosticsRows(vec![row]))?;
-                        }
-                    }
+                    self.write_diagnostics(&run_dir, step, t, started, &mut last_diag)?;
                     break;
                 }
             }
             if diagnostics_every.is_some_and(|n| step % n == 0) {
-                let row = self.diagnostics_row(step, t, started, &mut last_diag);
-                if let Some(w) = &run_dir.diagnostics {
-                    w.write(DiagnosticsRows(vec![row]))?;
-                }
+                self.write_diagnostics(&run_dir, step, t, started, &mut last_diag)?;
             }
             if states_every.is_some_and(|n| step % n == 0) {
                 self.write_states(&run_dir, t)?;
@@ -208,6 +200,20 @@ impl<'a> Runner<'a> {
         let rows = EventRows(std::mem::take(&mut self.events));
         match &run_dir.events {
             Some(w) => w.write(rows),
+            None => Ok(()),
+        }
+    }
+
+    fn write_diagnostics(
+        &self,
+        run_dir: &RunDir,
+        step: u64,
+        t: f64,
+        started: Instant,
+        last: &mut (Instant, u64),
+    ) -> Result<(), Error> {
+        match &run_dir.diagnostics {
+            Some(w) => w.write(DiagnosticsRows(vec![self.diagnostics_row(step, t, started, last)])),
             None => Ok(()),
         }
     }
