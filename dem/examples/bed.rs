@@ -19,11 +19,13 @@ fn main() {
     let mut threads = 1usize;
     let mut boxlen: Option<(f64, f64)> = None;
     let mut skin = 1e-3;
+    let mut simd = true;
     let mut i = 0;
     while i < args.len() {
         match args[i].as_str() {
             "--steps" => { steps = args[i + 1].parse().expect("--steps N"); i += 1; }
             "--threads" => { threads = args[i + 1].parse().expect("--threads T"); i += 1; }
+            "--no-simd" => simd = false,
             "--skin" => { skin = args[i + 1].parse().expect("--skin S"); i += 1; }
             "--box" => {
                 let v: Vec<f64> = args[i + 1].split(',').map(|s| s.parse().expect("--box LX,LY")).collect();
@@ -48,21 +50,25 @@ fn main() {
     let mut cfg = WorldConfig::new(5e-6);
     cfg.periodic = Periodicity { x: Some((0.0, lx)), y: Some((0.0, ly)) };
     cfg.skin = skin;
+    cfg.simd = simd;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
     pool.install(|| {
         let mut world = World::new(cfg, mats);
         world.add_particles(&particles);
         world.add_wall(Wall::new(WallShape::Plane(Plane::floor(0.0)), 0).with_motion(Motion::wiggle(DVec3::Z, 0.004, 25.0)));
         let n = world.particles().len();
+        let c0 = cpu_seconds();
         let t0 = Instant::now();
         world.run(steps);
         let el = t0.elapsed().as_secs_f64();
+        let cpu = cpu_seconds() - c0;
         let st = world.stage_times();
         eprintln!("stages: integrate {:.3} s, rebuild {:.3} s, pairs {:.3} s, particles {:.3} s", st.integrate, st.rebuild, st.pairs, st.particles);
         let st = world.contact_stats();
         println!(
-            "{path}: {n} particles, {steps} steps, {threads} threads: {el:.3} s, {:.4e} particle-steps/s, KE = {:.9e} J, rebuilds = {}, pairs = {}, contacts = {} + {} wall, max overlap {:.3} %",
+            "{path}: {n} particles, {steps} steps, {threads} threads: {el:.3} s, {:.4e} particle-steps/s (cpu {cpu:.2} s: {:.4e} per cpu-second), KE = {:.9e} J, rebuilds = {}, pairs = {}, contacts = {} + {} wall, max overlap {:.3} %",
             n as f64 * steps as f64 / el,
+            n as f64 * steps as f64 / cpu,
             world.kinetic_energy(),
             world.neighbor_builds(),
             world.listed_pairs(),
@@ -86,4 +92,14 @@ fn box_from_data(csv: &str) -> (f64, f64) {
         }
     }
     (l[0], l[1])
+}
+
+/// User + system CPU time of this process (all threads), from /proc/self/stat (Linux; 0 elsewhere).
+fn cpu_seconds() -> f64 {
+    let Ok(s) = std::fs::read_to_string("/proc/self/stat") else { return 0.0 };
+    // fields after the parenthesised command name; utime and stime are fields 14 and 15
+    let rest = &s[s.rfind(')').map(|i| i + 2).unwrap_or(0)..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = f.get(11).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0) + f.get(12).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
+    ticks / 100.0
 }

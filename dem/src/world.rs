@@ -808,13 +808,36 @@ struct PairCtx<'a> {
 const BATCH: usize = 64;
 
 /// Touching pairs of a batch, staged as columns.
+/// (4 slots of slack: the 4-lane pass stores whole lane groups before counting them.)
 struct Stage {
-    k: [u32; BATCH],
-    dx: [f64; BATCH],
-    dy: [f64; BATCH],
-    dz: [f64; BATCH],
-    rsq: [f64; BATCH],
+    k: [u32; BATCH + 4],
+    dx: [f64; BATCH + 4],
+    dy: [f64; BATCH + 4],
+    dz: [f64; BATCH + 4],
+    rsq: [f64; BATCH + 4],
 }
+
+/// For each 4-bit touch mask, the 32-bit lane indices that move the selected f64 lanes to the
+/// front, in order (for `_mm256_permutevar8x32_ps`).
+#[cfg(target_arch = "x86_64")]
+const COMPACT: [[i32; 8]; 16] = {
+    let mut t = [[0i32; 8]; 16];
+    let mut m = 0;
+    while m < 16 {
+        let mut n = 0;
+        let mut l = 0;
+        while l < 4 {
+            if m & (1 << l) != 0 {
+                t[m][2 * n] = 2 * l as i32;
+                t[m][2 * n + 1] = 2 * l as i32 + 1;
+                n += 1;
+            }
+            l += 1;
+        }
+        m += 1;
+    }
+    t
+};
 
 impl PairCtx<'_> {
     /// Forces of the pairs of group `g`, added straight into their particles.
@@ -826,40 +849,14 @@ impl PairCtx<'_> {
     #[inline(never)]
     unsafe fn run_group<const F: bool, const R: u8, const C: bool>(&self, g: usize) {
         let (s, e) = (self.group_start[g], self.group_start[g + 1]);
-        let (x, rad) = (self.x, self.rad);
-        let mut st = Stage { k: [0; BATCH], dx: [0.0; BATCH], dy: [0.0; BATCH], dz: [0.0; BATCH], rsq: [0.0; BATCH] };
+        let mut st = Stage { k: [0; BATCH + 4], dx: [0.0; BATCH + 4], dy: [0.0; BATCH + 4], dz: [0.0; BATCH + 4], rsq: [0.0; BATCH + 4] };
         let mut base = s;
         while base < e {
             let m = BATCH.min(e - base);
-            let mut nt = 0usize;
-            for k in base..base + m {
-                unsafe {
-                    let pr = self.pairs.get_unchecked(k);
-                    let (a, b) = (pr.a as usize, pr.b as usize);
-                    let d = *x.get_unchecked(a) - *x.get_unchecked(b) + *self.shifts.get_unchecked(pr.shift as usize);
-                    let radsum = *rad.get_unchecked(a) + *rad.get_unchecked(b);
-                    let rsq = d.length_squared();
-                    let touch = rsq < radsum * radsum;
-                    *st.k.get_unchecked_mut(nt) = k as u32;
-                    *st.dx.get_unchecked_mut(nt) = d.x;
-                    *st.dy.get_unchecked_mut(nt) = d.y;
-                    *st.dz.get_unchecked_mut(nt) = d.z;
-                    *st.rsq.get_unchecked_mut(nt) = rsq;
-                    nt += touch as usize;
-                    if F || R == ROLL_EPSD2 {
-                        // history of pairs that separated is reset; pairs that stay apart
-                        // (has_hist = 0) cost one byte, not a 48-byte read-modify-write
-                        let hh = &mut *self.has_hist.0.add(k);
-                        if !touch && *hh != 0 {
-                            *self.shear.0.add(k) = DVec3::ZERO;
-                            *self.roll.0.add(k) = DVec3::ZERO;
-                            *hh = 0;
-                        } else if touch {
-                            *hh = 1;
-                        }
-                    }
-                }
-            }
+            #[cfg(target_arch = "x86_64")]
+            let nt = if self.avx2 { unsafe { self.distance_avx2::<F, R>(base, m, &mut st) } } else { unsafe { self.distance_range::<F, R>(base, base + m, &mut st, 0) } };
+            #[cfg(not(target_arch = "x86_64"))]
+            let nt = unsafe { self.distance_range::<F, R>(base, base + m, &mut st, 0) };
             #[cfg(target_arch = "x86_64")]
             {
                 if self.avx2 {
@@ -876,6 +873,99 @@ impl PairCtx<'_> {
             }
             base += m;
         }
+    }
+
+    /// Distance test of pairs `from..to`, staging the touching ones from slot `nt`; returns the
+    /// new slot count. Resets the history of pairs that separated.
+    #[inline(always)]
+    unsafe fn distance_range<const F: bool, const R: u8>(&self, from: usize, to: usize, st: &mut Stage, mut nt: usize) -> usize {
+        let (x, rad) = (self.x, self.rad);
+        for k in from..to {
+            unsafe {
+                let pr = self.pairs.get_unchecked(k);
+                let (a, b) = (pr.a as usize, pr.b as usize);
+                let d = *x.get_unchecked(a) - *x.get_unchecked(b) + *self.shifts.get_unchecked(pr.shift as usize);
+                let radsum = *rad.get_unchecked(a) + *rad.get_unchecked(b);
+                let rsq = d.length_squared();
+                let touch = rsq < radsum * radsum;
+                *st.k.get_unchecked_mut(nt) = k as u32;
+                *st.dx.get_unchecked_mut(nt) = d.x;
+                *st.dy.get_unchecked_mut(nt) = d.y;
+                *st.dz.get_unchecked_mut(nt) = d.z;
+                *st.rsq.get_unchecked_mut(nt) = rsq;
+                nt += touch as usize;
+                self.history_flag::<F, R>(k, touch);
+            }
+        }
+        nt
+    }
+
+    /// History of pairs that separated is reset; pairs that stay apart (has_hist = 0) cost one
+    /// byte, not a 48-byte read-modify-write.
+    #[inline(always)]
+    unsafe fn history_flag<const F: bool, const R: u8>(&self, k: usize, touch: bool) {
+        if F || R == ROLL_EPSD2 {
+            unsafe {
+                let hh = &mut *self.has_hist.0.add(k);
+                if !touch && *hh != 0 {
+                    *self.shear.0.add(k) = DVec3::ZERO;
+                    *self.roll.0.add(k) = DVec3::ZERO;
+                    *hh = 0;
+                } else if touch {
+                    *hh = 1;
+                }
+            }
+        }
+    }
+
+    /// [`Self::distance_range`] four pairs at a time: gathers, the same IEEE operations per
+    /// lane, and a permutation that packs the touching lanes.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn distance_avx2<const F: bool, const R: u8>(&self, base: usize, m: usize, st: &mut Stage) -> usize {
+        use std::arch::x86_64::*;
+        let xp = self.x.as_ptr() as *const f64;
+        let rp = self.rad.as_ptr();
+        let sp = self.shifts.as_ptr() as *const f64;
+        let mut nt = 0usize;
+        let quads = m / 4;
+        for q in 0..quads {
+            let k0 = base + 4 * q;
+            unsafe {
+                let p = [0, 1, 2, 3].map(|l| self.pairs.get_unchecked(k0 + l));
+                let ia = _mm_set_epi32(p[3].a as i32, p[2].a as i32, p[1].a as i32, p[0].a as i32);
+                let ib = _mm_set_epi32(p[3].b as i32, p[2].b as i32, p[1].b as i32, p[0].b as i32);
+                let is = _mm_set_epi32(p[3].shift as i32, p[2].shift as i32, p[1].shift as i32, p[0].shift as i32);
+                let three = _mm_set1_epi32(3);
+                let (ia3, ib3, is3) = (_mm_mullo_epi32(ia, three), _mm_mullo_epi32(ib, three), _mm_mullo_epi32(is, three));
+                let g = |base: *const f64, idx: __m128i| _mm256_i32gather_pd::<8>(base, idx);
+                let dx = _mm256_add_pd(_mm256_sub_pd(g(xp, ia3), g(xp, ib3)), g(sp, is3));
+                let dy = _mm256_add_pd(_mm256_sub_pd(g(xp.add(1), ia3), g(xp.add(1), ib3)), g(sp.add(1), is3));
+                let dz = _mm256_add_pd(_mm256_sub_pd(g(xp.add(2), ia3), g(xp.add(2), ib3)), g(sp.add(2), is3));
+                let radsum = _mm256_add_pd(g(rp, ia), g(rp, ib));
+                let rsq = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz));
+                let touch = _mm256_cmp_pd::<_CMP_LT_OQ>(rsq, _mm256_mul_pd(radsum, radsum));
+                let mask = _mm256_movemask_pd(touch) as usize;
+                let perm = _mm256_loadu_si256(COMPACT.get_unchecked(mask).as_ptr() as *const __m256i);
+                let pk = |v: __m256d| _mm256_castps_pd(_mm256_permutevar8x32_ps(_mm256_castpd_ps(v), perm));
+                _mm256_storeu_pd(st.dx.as_mut_ptr().add(nt), pk(dx));
+                _mm256_storeu_pd(st.dy.as_mut_ptr().add(nt), pk(dy));
+                _mm256_storeu_pd(st.dz.as_mut_ptr().add(nt), pk(dz));
+                _mm256_storeu_pd(st.rsq.as_mut_ptr().add(nt), pk(rsq));
+                let mut mm = mask;
+                let mut j = nt;
+                while mm != 0 {
+                    *st.k.get_unchecked_mut(j) = (k0 + mm.trailing_zeros() as usize) as u32;
+                    j += 1;
+                    mm &= mm - 1;
+                }
+                for l in 0..4 {
+                    self.history_flag::<F, R>(k0 + l, mask & (1 << l) != 0);
+                }
+                nt = j;
+            }
+        }
+        unsafe { self.distance_range::<F, R>(base + 4 * quads, base + m, st, nt) }
     }
 
     /// Staged touching pair `t`, alone.
@@ -967,19 +1057,27 @@ impl PairCtx<'_> {
                         mu_r: F64x4::from_array(cs.map(|c| c.mu_r)),
                     }
                 };
-                let vr = V3::<F64x4>::gather(ia.map(|i| *self.v.get_unchecked(i))) - V3::<F64x4>::gather(ib.map(|i| *self.v.get_unchecked(i)));
-                let wa = V3::<F64x4>::gather(ia.map(|i| *self.w.get_unchecked(i)));
-                let wb = V3::<F64x4>::gather(ib.map(|i| *self.w.get_unchecked(i)));
-                let mut shv = if F { V3::<F64x4>::gather(ks.map(|k| *self.shear.0.add(k))) } else { V3::zero() };
-                let mut rov = if R == ROLL_EPSD2 { V3::<F64x4>::gather(ks.map(|k| *self.roll.0.add(k))) } else { V3::zero() };
+                // hardware gathers from the DVec3 columns (element 3 i + c)
+                use std::arch::x86_64::{__m128i, _mm_set_epi32, _mm256_i32gather_pd};
+                let idx3 = |v: [usize; 4]| _mm_set_epi32(3 * v[3] as i32, 3 * v[2] as i32, 3 * v[1] as i32, 3 * v[0] as i32);
+                let gv = |base: *const DVec3, idx: __m128i| {
+                    let p = base as *const f64;
+                    V3::new(F64x4(_mm256_i32gather_pd::<8>(p, idx)), F64x4(_mm256_i32gather_pd::<8>(p.add(1), idx)), F64x4(_mm256_i32gather_pd::<8>(p.add(2), idx)))
+                };
+                let (ia3, ib3, ik3) = (idx3(ia), idx3(ib), idx3(ks));
+                let vr = gv(self.v.as_ptr(), ia3) - gv(self.v.as_ptr(), ib3);
+                let wa = gv(self.w.as_ptr(), ia3);
+                let wb = gv(self.w.as_ptr(), ib3);
+                let mut shv = if F { gv(self.shear.0, ik3) } else { V3::zero() };
+                let mut rov = if R == ROLL_EPSD2 { gv(self.roll.0, ik3) } else { V3::zero() };
                 let pf = contact::pair_contact::<F64x4, F, R, C>(
                     &cf,
                     en,
                     delta,
                     ra,
                     rb,
-                    F64x4::from_array(pcs.map(|p| p.r_eff)),
-                    F64x4::from_array(pcs.map(|p| p.m_eff)),
+                    F64x4(_mm256_i32gather_pd::<8>(self.consts.as_ptr() as *const f64, ik3)),
+                    F64x4(_mm256_i32gather_pd::<8>((self.consts.as_ptr() as *const f64).add(1), ik3)),
                     vr,
                     wa,
                     wb,

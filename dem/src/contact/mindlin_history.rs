@@ -40,8 +40,10 @@ pub fn mindlin_history<T: Real>(
     let slide = ft_sq.gt(limit * limit);
     // Sliding: scale the spring force to the Coulomb limit and truncate the history
     // (ft_sq > limit² >= 0 there, so the division is safe where selected).
-    let ft_slide = ft.scale(limit.div(ft_sq.sqrt()));
-    let s_slide = ft_slide.scale(T::splat(-1.0).div(kt));
+    // (s_slide = −ft_slide/k_t = s · limit/|Ft| exactly in real arithmetic: one division less)
+    let scale = limit.div(ft_sq.sqrt());
+    let ft_slide = ft.scale(scale);
+    let s_slide = s.scale(scale);
     // Sticking: spring plus tangential damping.
     let ft_stick = ft - vtr.scale(c.gt_over_gn * gamma_n);
     *shear = V3::select(slide, s_slide, s);

@@ -24,8 +24,10 @@ pub struct Pair {
     pub shift: u8,
 }
 
-/// Constants of a listed pair, read only when it touches.
+/// Constants of a listed pair, read only when it touches (24 bytes, `repr(C)`: the 4-lane
+/// kernel gathers `r_eff` and `m_eff` as f64 elements 3k and 3k + 1).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[repr(C)]
 pub struct PairConst {
     /// Effective radius R*.
     pub r_eff: f64,
@@ -34,6 +36,8 @@ pub struct PairConst {
     /// Index into the material table's pair constants.
     pub coeff: u32,
 }
+
+const _: () = assert!(std::mem::size_of::<PairConst>() == 24);
 
 /// History of a contact in transit between two lists (indices in the new numbering).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
