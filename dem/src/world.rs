@@ -4,8 +4,8 @@
 //! 1. half kick + drift (parallel over particle chunks), largest displacement since the last
 //!    neighbour build;
 //! 2. neighbour rebuild if a particle moved more than skin/2 (or particles were added or
-//!    removed): wrap positions, bin in the multi-level grid, sort particles by (level, cell),
-//!    build the half pair list, carry contact histories over;
+//!    removed): wrap positions, bin in the multi-level grid, sort particles by (x-slab block,
+//!    level, cell), build the half pair list grouped by block, carry contact histories over;
 //! 3. pair forces, in groups (pairs inside an x-slab of the domain, on the boundary of two
 //!    slabs, or farther apart) run in a fixed sequence of phases; groups of one phase touch
 //!    disjoint particles and run in parallel, each pair adding its force and torques straight to
@@ -205,6 +205,11 @@ impl World {
     /// Walls.
     pub fn walls(&self) -> &[Wall] {
         &self.walls
+    }
+    /// Wall `i`, to change its motion or material between steps (its contact histories stay).
+    pub fn wall_mut(&mut self, i: usize) -> &mut Wall {
+        self.forces_ready = false;
+        &mut self.walls[i]
     }
     /// Steps done.
     pub fn step_count(&self) -> u64 {
