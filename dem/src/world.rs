@@ -89,7 +89,7 @@ pub struct WallState {
     pub overlap: f64,
 }
 
-/// Per chunk of PCHUNK particles: the chunk's wall-contact history (sorted by particle, wall,
+/// Per chunk of PCHUNK particles: the chunk's wall-contact history (sorted by wall, particle,
 /// feature) and scratch space.
 #[derive(Default)]
 struct ChunkScratch {
@@ -251,7 +251,7 @@ impl World {
         self.nb.list.pairs.iter().map(|p| (ids[p.a as usize], ids[p.b as usize])).collect()
     }
 
-    /// Current particle–wall contact states (sorted by particle, wall, feature); a copy.
+    /// Current particle–wall contact states (by particle chunk, then wall, particle, feature); a copy.
     pub fn wall_contacts(&self) -> Vec<WallState> {
         let mut v = Vec::new();
         for sc in &self.scratch {
@@ -268,8 +268,9 @@ impl World {
         v
     }
 
-    /// Store a sorted wall history into the chunks.
-    fn put_wall_hist(&mut self, v: Vec<WallState>) {
+    /// Store a wall history into the chunks (sorted there by (wall, particle, feature)).
+    fn put_wall_hist(&mut self, mut v: Vec<WallState>) {
+        v.sort_unstable_by_key(|w| (w.wall, w.particle, w.feature));
         self.ensure_scratch();
         for sc in &mut self.scratch {
             sc.hist.clear();
@@ -512,7 +513,7 @@ impl World {
                 for w in &mut wh {
                     w.particle = nb.inv[w.particle as usize];
                 }
-                wh.sort_unstable_by_key(|w| (w.particle, w.wall, w.feature));
+                wh.sort_unstable_by_key(|w| (w.wall, w.particle, w.feature));
                 for w in wh {
                     self.scratch[w.particle as usize / PCHUNK].hist.push(w);
                 }
@@ -627,53 +628,57 @@ impl World {
             let ChunkScratch { contacts, hist, new_hist, .. } = sc;
             new_hist.clear();
             let mut cur = 0usize;
-            for l in 0..force.len() {
-                let i = base + l;
-                let (mut f, mut tq) = (force[l], torque[l]);
-                let (xi, ri) = (x[i], rad[i]);
-                // One contact: find its history (both lists sorted by (particle, wall,
-                // feature)), apply the law, record the new state. A macro so that both call
-                // sites inline it.
-                macro_rules! apply {
-                    ($wi:expr, $cf:expr, $ct:expr) => {{
-                        let (wi, cf, ct): (usize, &contact::PairCoeffs, &WallContact) = ($wi, $cf, $ct);
-                        let key = (i as u32, wi as u32, ct.feature);
-                        while cur < hist.len() && (hist[cur].particle, hist[cur].wall, hist[cur].feature) < key {
-                            cur += 1;
-                        }
-                        let (mut shear, mut roll) = (DVec3::ZERO, DVec3::ZERO);
-                        if cur < hist.len() && (hist[cur].particle, hist[cur].wall, hist[cur].feature) == key {
-                            shear = hist[cur].shear;
-                            roll = hist[cur].roll;
-                            cur += 1;
-                        }
-                        let (wf, wt) = contact::wall_contact::<F, R, C>(cf, ct.normal, ct.overlap, ri, mass[i], vel[l] - ct.velocity, om[l], dt, &mut shear, &mut roll);
-                        f += wf;
-                        tq += wt;
-                        new_hist.push(WallState { particle: i as u32, wall: wi as u32, feature: ct.feature, shear, roll, overlap: ct.overlap });
-                    }};
-                }
-                for (wi, wall) in walls.iter().enumerate() {
+            // Walls first (per wall, then per particle: a plane is one dot product per particle)
+            for (wi, wall) in walls.iter().enumerate() {
+                let cf = materials.pair(mat[base], wall.material);
+                for l in 0..force.len() {
+                    let i = base + l;
+                    let (xi, ri) = (x[i], rad[i]);
+                    // One contact: find its history (both lists sorted by (wall, particle,
+                    // feature)), apply the law, record the new state.
+                    macro_rules! apply {
+                        ($cf:expr, $ct:expr) => {{
+                            let (cf, ct): (&contact::PairCoeffs, &WallContact) = ($cf, $ct);
+                            let key = (wi as u32, i as u32, ct.feature);
+                            while cur < hist.len() && (hist[cur].wall, hist[cur].particle, hist[cur].feature) < key {
+                                cur += 1;
+                            }
+                            let (mut shear, mut roll) = (DVec3::ZERO, DVec3::ZERO);
+                            if cur < hist.len() && (hist[cur].wall, hist[cur].particle, hist[cur].feature) == key {
+                                shear = hist[cur].shear;
+                                roll = hist[cur].roll;
+                                cur += 1;
+                            }
+                            let (wf, wt) = contact::wall_contact::<F, R, C>(cf, ct.normal, ct.overlap, ri, mass[i], vel[l] - ct.velocity, om[l], dt, &mut shear, &mut roll);
+                            force[l] += wf;
+                            torque[l] += wt;
+                            new_hist.push(WallState { particle: i as u32, wall: wi as u32, feature: ct.feature, shear, roll, overlap: ct.overlap });
+                        }};
+                    }
+                    let cf = if mat[i] == mat[base] { cf } else { materials.pair(mat[i], wall.material) };
                     if let WallShape::Plane(pl) = &wall.shape {
                         // inline fast path: same arithmetic as Plane::contacts
                         let d = (xi - wall.displacement - pl.origin).dot(pl.normal);
                         if d < ri {
                             let ct = WallContact { feature: 0, normal: pl.normal, overlap: ri - d, point: xi - pl.normal * d, velocity: wall.velocity };
-                            apply!(wi, materials.pair(mat[i], wall.material), &ct);
+                            apply!(cf, &ct);
                         }
-                        continue;
-                    }
-                    contacts.clear();
-                    wall.contacts(xi, ri, contacts);
-                    for ct in contacts.iter() {
-                        apply!(wi, materials.pair(mat[i], wall.material), ct);
+                    } else {
+                        contacts.clear();
+                        wall.contacts(xi, ri, contacts);
+                        for ct in contacts.iter() {
+                            apply!(cf, ct);
+                        }
                     }
                 }
-                f += gravity * mass[i];
+            }
+            // Gravity and the second half kick.
+            for l in 0..force.len() {
+                let i = base + l;
+                let f = force[l] + gravity * mass[i];
                 force[l] = f;
-                torque[l] = tq;
                 if kick {
-                    velocity_verlet::final_integrate(dt, &mut vel[l], &mut om[l], f, tq, inv_mass[i], inv_inertia[i]);
+                    velocity_verlet::final_integrate(dt, &mut vel[l], &mut om[l], f, torque[l], inv_mass[i], inv_inertia[i]);
                 }
             }
         };
