@@ -55,7 +55,7 @@ pub fn run(
 ) -> Result<Summary, Error> {
     let text = std::fs::read_to_string(pipeline_file)
         .map_err(|e| InputError::new(pipeline_file, "", format!("cannot read the pipeline file: {e}")))?;
-    let spec: spec::PipelineSpec = screenflow::yaml::parse(pipeline_file, &text)?;
+    let spec: spec::PipelineSpec = screenflow::yaml::parse(pipeline_file, &text).map_err(friendlier)?;
     let out_dir = out_dir.map(Path::to_path_buf).unwrap_or_else(|| run_dir.join("metrics"));
     let plan = plan::plan(pipeline_file, &text, &spec, run_dir, &out_dir, overrides)?;
     if explain {
@@ -71,6 +71,15 @@ pub fn run(
         });
     }
     execute::execute(&plan)
+}
+
+/// Rewrites the YAML reader's words where they speak of its own options.
+fn friendlier(mut e: InputError) -> InputError {
+    if let Some(rest) = e.message.strip_prefix("duplicate mapping key: ") {
+        let key = rest.split(',').next().unwrap_or(rest).trim();
+        e.message = format!("duplicate name `{key}`: step names (and every key of a mapping) must be unique");
+    }
+    e
 }
 
 /// Splits a `--set name=value` argument.

@@ -449,7 +449,7 @@ fn resolve_step(
                         2
                     }
                 };
-                if !(end_s > start_s) {
+                if end_s.is_nan() || start_s.is_nan() || end_s <= start_s {
                     p.err(&format!("{wpath}.end_s"), format!("the window must end after it starts ({start_s} s)"));
                 }
                 if !(2..=100_000).contains(&batches) {

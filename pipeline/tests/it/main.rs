@@ -2,3 +2,8 @@
 
 mod common;
 mod metrics;
+mod bad_pipelines;
+mod duckdb;
+mod cli;
+mod elsewhere;
+mod schema;

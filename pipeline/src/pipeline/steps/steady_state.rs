@@ -121,6 +121,7 @@ pub fn run(ctx: &Ctx, events: &str, s: &Settings) -> PolarsResult<StepResult> {
         let cls = binned.column("size_class")?.u16()?;
         let cols: Vec<Vec<Option<f64>>> =
             ["feed", "pass", "discharge", "lost"].iter().map(|k| super::f64_values(&binned, k)).collect::<PolarsResult<_>>()?;
+        #[allow(clippy::needless_range_loop)]
         for row in 0..binned.height() {
             let (Some(b), Some(c)) = (bins.get(row), cls.get(row)) else { continue };
             let Some(&ci) = class_index.get(&c) else { continue };

@@ -1,0 +1,4 @@
+# expect: stepz
+# expect: unknown field `stepz`
+inputs: {events: {}, manifest: {}}
+stepz: {}
