@@ -166,14 +166,10 @@ mod tests {
         let mut ids = Vec::new();
         for step in 1..=40_000u64 {
             let t = step as f64 * dt;
-            feeder.feed(
-                t,
-                |_, _| false,
-                |p| {
-                    mass[p.class as usize] += p.mass_kg;
-                    ids.push(p.id);
-                },
-            );
+            for p in feeder.feed(t, |_, _, _| false) {
+                mass[p.class as usize] += p.mass_kg;
+                ids.push(p.id);
+            }
             for (k, class) in f.classes.iter().enumerate() {
                 let target = f.mass_rate_kg_s * class.mass_fraction * t;
                 assert!(mass[k] <= target + 1e-12 && target - mass[k] < class.particle_mass_kg, "class {k} at {t}");

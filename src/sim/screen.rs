@@ -24,7 +24,7 @@ use crate::feed::{Feeder, NewParticle};
 use crate::output::manifest::MassBalance;
 use crate::output::rows::{Event, EventKind, LostReason};
 use crate::scene::Scene;
-use crate::scene::model::Deck;
+use crate::scene::model::{Deck, Vibration};
 
 /// Steps between batches of particle insertions and removals.
 pub const APPLY_EVERY: u64 = 50;
@@ -89,6 +89,16 @@ impl WallGeometry for DeckGeometry {
     }
 }
 
+/// The deck (plate, side walls, back wall) as a wall of the DEM world, vibrating as the scene says.
+pub fn deck_wall(deck: &Deck, vibration: Option<&Vibration>) -> Wall {
+    let motion = match vibration {
+        Some(v) => DemMotion::sinusoidal(DVec3::from(v.direction_world), v.amplitude_m, v.frequency_hz, v.phase_rad),
+        None => DemMotion::Static,
+    };
+    let geometry = DeckGeometry { plate: Plate::new(deck), frame: DeckFrame::new(deck.incline_rad) };
+    Wall::new(WallShape::Custom(Box::new(geometry)), deck.material as u16).with_motion(motion)
+}
+
 /// What the run knows of a particle beyond its physics.
 #[derive(Debug, Clone, Copy)]
 pub struct ParticleMeta {
@@ -124,15 +134,7 @@ impl Screen {
     pub fn new(scene: &Scene, deck: &Deck, world: &mut World) -> Screen {
         let frame = DeckFrame::new(deck.incline_rad);
         let plate = Plate::new(deck);
-        let motion = match &scene.vibration {
-            Some(v) => {
-                DemMotion::sinusoidal(DVec3::from(v.direction_world), v.amplitude_m, v.frequency_hz, v.phase_rad)
-            }
-            None => DemMotion::Static,
-        };
-        let geometry = DeckGeometry { plate: plate.clone(), frame };
-        let deck_wall =
-            world.add_wall(Wall::new(WallShape::Custom(Box::new(geometry)), deck.material as u16).with_motion(motion));
+        let deck_wall = world.add_wall(deck_wall(deck, scene.vibration.as_ref()));
         let feed = scene.feed.as_ref().expect("a screen scene has a feed (resolve checks)");
         let largest_radius_m = feed.classes.iter().map(|c| c.radius_m).fold(0.0, f64::max);
         Screen {

@@ -2,6 +2,7 @@
 
 mod check_report;
 mod common;
+mod deck;
 mod fixtures;
 mod fuzz_scenes;
 mod interop;
