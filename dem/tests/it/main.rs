@@ -9,3 +9,4 @@ mod impact;
 mod neighbor;
 mod resting;
 mod wall;
+mod walls;
