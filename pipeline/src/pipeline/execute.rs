@@ -63,10 +63,16 @@ pub fn execute(plan: &Plan) -> Result<Summary, Error> {
                 *df = steps::conform(std::mem::take(df), schema).map_err(|e| run_err(&what, e))?;
             }
         }
+        let metadata = vec![
+            ("screenflow.pipeline.step".to_string(), step.name.clone()),
+            ("screenflow.pipeline.kind".to_string(), step.kind.name().to_string()),
+            ("screenflow.pipeline.file".to_string(), plan.pipeline_file.display().to_string()),
+            ("screenflow.pipeline.info".to_string(), serde_json::Value::Object(result.info.clone()).to_string()),
+        ];
         for (name, df) in &result.tables {
             let formats = plan.outputs.iter().find(|(t, _)| t == name).map(|(_, f)| f.clone()).unwrap_or_default();
             for format in formats {
-                written.push(output::write_table(df, out, name, format)?);
+                written.push(output::write_table(df, out, name, format, &metadata)?);
             }
             ctx.owners.insert(name.clone(), step.name.clone());
         }

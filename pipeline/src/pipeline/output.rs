@@ -9,7 +9,9 @@ use screenflow::error::Error;
 
 use super::spec::TableFormat;
 
-pub fn write_table(df: &DataFrame, dir: &Path, name: &str, format: TableFormat) -> Result<PathBuf, Error> {
+/// Writes `df` as `dir/<name>.<ext>`; Parquet files carry `metadata` as key-value metadata
+/// (the step's name, kind and settings, so a table says how it was made).
+pub fn write_table(df: &DataFrame, dir: &Path, name: &str, format: TableFormat, metadata: &[(String, String)]) -> Result<PathBuf, Error> {
     let path = dir.join(format!("{name}.{}", format.extension()));
     let temporary = dir.join(format!(".{name}.{}.tmp", format.extension()));
     let file = File::create(&temporary).map_err(|e| Error::io(format!("cannot create {}", temporary.display()), e))?;
@@ -17,6 +19,7 @@ pub fn write_table(df: &DataFrame, dir: &Path, name: &str, format: TableFormat) 
     let written = match format {
         TableFormat::Parquet => ParquetWriter::new(file)
             .with_compression(ParquetCompression::Zstd(None))
+            .with_key_value_metadata(Some(KeyValueMetadata::from_static(metadata.to_vec())))
             .finish(&mut df)
             .map(|_| ()),
         TableFormat::Csv => CsvWriter::new(file).include_header(true).finish(&mut df),

@@ -22,6 +22,7 @@ fn runs() -> &'static (PathBuf, PathBuf) {
         screen.feed_until_s = 3.0;
         let standard = dir.join("standard");
         screen.build().write(&standard, 1);
+        write_diagnostics(&standard, 3, screen.sizes_mm.len());
         let no_deck = dir.join("no_deck");
         let mut b = screen.build();
         b.aperture_mm = None;
@@ -119,4 +120,17 @@ fn every_good_pipeline_plans() {
             .unwrap_or_else(|e| panic!("{}: {e}", file.display()));
         assert!(summary.explained_only && summary.plan.contains("steps (in run order)"));
     }
+}
+
+/// The optional diagnostics input reaches SQL, list column and all (0.5 kg in every row).
+#[test]
+fn diagnostics_are_read_when_the_run_has_them() {
+    let (standard, _) = runs();
+    let out = scratch("diagnostics_sql");
+    let pipeline = crate_dir().join("tests/pipelines/good/diagnostics_sql.yaml");
+    let summary = run_pipeline(&pipeline, standard, &out, &[]).unwrap();
+    assert!(summary.summary_json.is_none(), "no summary section, no summary.json");
+    let mean = read_table(&out.join("mean_holdup.parquet"));
+    assert_close(f64_col(&mean, "mean_on_deck_kg")[0].unwrap(), 0.5, 1e-15, "mean hold-up");
+    assert_eq!(read_table(&out.join("holdup.parquet")).height(), 3);
 }

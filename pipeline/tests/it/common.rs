@@ -6,7 +6,7 @@ use std::process::{Command, Output};
 
 use screenflow::output::columns;
 use screenflow::output::manifest::{MassBalance, Manifest, Status};
-use screenflow::output::rows::{Event, EventKind, EventRows, LostReason};
+use screenflow::output::rows::{DiagnosticsRow, DiagnosticsRows, Event, EventKind, EventRows, LostReason};
 use screenflow::output::{PartOptions, TableWriter};
 use serde_json::{Value, json};
 
@@ -305,4 +305,35 @@ pub fn str_col(df: &polars::prelude::DataFrame, name: &str) -> Vec<Option<String
 
 pub fn assert_close(actual: f64, expected: f64, tol: f64, what: &str) {
     assert!((actual - expected).abs() <= tol, "{what}: {actual} differs from {expected} by more than {tol}");
+}
+
+/// The key-value metadata of a Parquet file written by a pipeline.
+pub fn parquet_metadata(path: &Path) -> Vec<(String, String)> {
+    use polars::prelude::*;
+    let file = std::fs::File::open(path).unwrap();
+    let mut reader = ParquetReader::new(file);
+    let meta = reader.get_metadata().unwrap();
+    meta.key_value_metadata()
+        .clone()
+        .unwrap_or_default()
+        .into_iter()
+        .map(|kv| (kv.key, kv.value.unwrap_or_default()))
+        .collect()
+}
+
+/// A diagnostics table (one row per second) as the simulator writes it.
+pub fn write_diagnostics(run: &Path, seconds: u32, classes: usize) {
+    let cols = columns::diagnostics();
+    let writer = TableWriter::<DiagnosticsRows>::spawn(&run.join("diagnostics"), &cols, columns::arrow_schema(&cols), vec![], PartOptions::default()).unwrap();
+    let rows = (1..=seconds)
+        .map(|t| DiagnosticsRow {
+            time_s: f64::from(t),
+            step: u64::from(t) * 1000,
+            on_deck_mass_kg: 0.5,
+            on_deck_mass_by_class_kg: vec![0.5 / classes as f64; classes],
+            ..Default::default()
+        })
+        .collect();
+    writer.write(DiagnosticsRows(rows)).unwrap();
+    writer.finish().unwrap();
 }

@@ -139,6 +139,17 @@ fn fates_partition_and_equation_1_by_hand() {
             assert!(std::fs::metadata(&path).map(|m| m.len() > 1000).unwrap_or(false), "{} missing", path.display());
         }
     }
+    // Each table says how it was made: the steady window's method and tolerances.
+    let meta = parquet_metadata(&out.join("steady_state.parquet"));
+    let info = &meta.iter().find(|(k, _)| k == "screenflow.pipeline.info").expect("step info").1;
+    let info: Value = serde_json::from_str(info).unwrap();
+    assert_eq!(info["method"], "earliest_balanced_start");
+    assert_eq!(info["tolerance"], 0.05);
+    assert_eq!(info["holdup_tolerance"], 0.01);
+    assert_eq!(s["steady_state"]["method"], "earliest_balanced_start");
+    let steady = table(&out, "steady_state");
+    let inside = steady.column("in_window").unwrap().bool().unwrap().iter().filter(|v| *v == Some(true)).count();
+    assert_eq!(inside, 42 * 6, "42 bins of the window, 6 classes each");
     // CSV and JSON where metrics.yaml asks for them.
     assert!(out.join("fates.csv").exists() && out.join("efficiency.json").exists());
 }

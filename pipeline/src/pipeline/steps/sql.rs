@@ -21,5 +21,7 @@ pub fn run(ctx: &Ctx, query: &str, reads: &[String]) -> PolarsResult<StepResult>
         }
     }
     let table = sql.execute(query)?.collect()?;
-    Ok(StepResult { tables: vec![(String::new(), table)], ..Default::default() })
+    let mut info = serde_json::Map::new();
+    info.insert("query".into(), serde_json::json!(query));
+    Ok(StepResult { tables: vec![(String::new(), table)], info, ..Default::default() })
 }
