@@ -9,4 +9,5 @@ mod interop;
 mod run_dir;
 mod schemas;
 mod simulate;
+mod vibrating_deck;
 mod writer;
