@@ -285,11 +285,15 @@ fn partition<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &PartitionDat
             }
         }
     }
-    if let Some(imp) = d.imperfection {
+    if !d.marks.is_empty() {
+        let label = match d.imperfection {
+            Some(imp) => format!("imperfection I = (d75 - d25) / (2 d50) = {imp:.3}"),
+            None => "imperfection I: none (it needs d25, d50 and d75)".to_string(),
+        };
         chart
             .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
             .map_err(err)?
-            .label(format!("imperfection I = (d75 - d25) / (2 d50) = {imp:.3}"))
+            .label(label)
             .legend(|(x, y)| Circle::new((x + 12, y), 0, WHITE.filled()));
     }
     chart
