@@ -30,15 +30,15 @@ pub fn build(ctx: &Ctx, spec: &PlannedSummary, header: Map<String, Value>) -> Po
     let mut reasons = Map::new();
     let mut scalars: Vec<(&'static str, Option<f64>, Option<f64>)> = Vec::new();
     let mut window_len = None;
+    let mut batches = None;
 
     if let Some(step) = &spec.steady_state {
         let r = ctx.result(step);
         let w = r.window;
         s.insert("steady_window_s".into(), w.map_or(Value::Null, |w| json!([w.start_s, w.end_s])));
-        s.insert("steady_window_length_s".into(), num(w.map(|w| w.length_s())));
-        s.insert("batches".into(), json!(w.map(|w| w.batches)));
         s.insert("steady_state".into(), Value::Object(r.info.clone()));
         window_len = w.map(|w| w.length_s());
+        batches = w.map(|w| w.batches);
     }
     if let Some(step) = &spec.efficiency {
         let r = ctx.result(step);
@@ -66,13 +66,16 @@ pub fn build(ctx: &Ctx, spec: &PlannedSummary, header: Map<String, Value>) -> Po
             s.insert("undersize_mass_rate_kg_s".into(), num(v("undersize_mass_kg")?.map(|m| m / len)));
             s.insert("undersize_mass_rate_kg_s_se".into(), num(v("undersize_mass_kg_se")?.map(|m| m / len)));
         }
-        s.insert("feed_coarse_fraction".into(), num(v("feed_coarse_fraction")?));
-        s.insert("oversize_coarse_fraction".into(), num(v("oversize_coarse_fraction")?));
+        for key in ["feed_coarse_fraction", "oversize_coarse_fraction"] {
+            s.insert(key.into(), num(v(key)?));
+            s.insert(format!("{key}_se"), num(v(&format!("{key}_se"))?));
+        }
         s.insert("equation_1".into(), r.info.get("equation").cloned().unwrap_or(Value::Null));
         if let Some(reason) = r.info.get("reason").filter(|r| !r.is_null()) {
             reasons.insert("efficiency".into(), reason.clone());
         }
         window_len = window_len.or(len);
+        batches = batches.or(r.window.map(|w| w.batches));
     }
     if let Some(step) = &spec.cut_points {
         let r = ctx.result(step);
@@ -183,6 +186,7 @@ pub fn build(ctx: &Ctx, spec: &PlannedSummary, header: Map<String, Value>) -> Po
         json!({
             "target_rel_se": spec.target_rel_se,
             "window_s": num(window_len),
+            "batches": batches,
             "required_window_s": required,
             "required_window_s_max": num(worst.map(|w| w.1)),
             "limiting": worst.map(|w| w.0),

@@ -101,6 +101,12 @@ fn fates_partition_and_equation_1_by_hand() {
         assert!(s[format!("{key}_se")].as_f64().is_some_and(|x| x >= 0.0), "{key}_se");
     }
     assert_eq!(s["cut_size_mm_se"], 0.0);
+    // Every top-level number of summary.json comes with its standard error.
+    for (key, value) in s.as_object().unwrap() {
+        if value.is_number() && !key.ends_with("_se") {
+            assert!(s.get(format!("{key}_se")).is_some(), "`{key}` has no `{key}_se`");
+        }
+    }
     let required = &s["precision"]["required_window_s"];
     let e_se = num(&s, "efficiency_se");
     assert_close(required["efficiency"].as_f64().unwrap(), length * (e_se / (0.01 * 0.62)).powi(2), 1e-9, "required window");

@@ -28,7 +28,9 @@ pub fn schema() -> Schema {
         ("window_start_s", DataType::Float64),
         ("window_end_s", DataType::Float64),
         ("feed_coarse_fraction", DataType::Float64),
+        ("feed_coarse_fraction_se", DataType::Float64),
         ("oversize_coarse_fraction", DataType::Float64),
+        ("oversize_coarse_fraction_se", DataType::Float64),
         ("efficiency", DataType::Float64),
         ("efficiency_se", DataType::Float64),
         ("undersize_recovery", DataType::Float64),
@@ -107,6 +109,9 @@ pub fn run(ctx: &Ctx, events: &str, w: Window, cut_size_mm: f64, cut_source: &st
     let es: Vec<f64> = both.iter().map(|p| p.0).collect();
     let rs: Vec<f64> = both.iter().map(|p| p.1).collect();
     let ds: Vec<f64> = both.iter().map(|p| p.0 - p.1).collect();
+    let finite = |name: &str| -> PolarsResult<Vec<f64>> { Ok(f64_values(&batches, name)?.into_iter().flatten().collect()) };
+    let f_se = batch_se(&finite("feed_coarse_fraction")?);
+    let c_se = batch_se(&finite("oversize_coarse_fraction")?);
     let under_b: Vec<f64> = f64_values(&batches, "undersize_mass_kg")?.into_iter().map(|v| v.unwrap_or(0.0)).collect();
     let (_, under_sd, nb) = mean_sd(&under_b);
     let under_se = under_sd.map(|sd| sd * (nb as f64).sqrt());
@@ -137,7 +142,9 @@ pub fn run(ctx: &Ctx, events: &str, w: Window, cut_size_mm: f64, cut_source: &st
         "window_start_s" => [w.start_s],
         "window_end_s" => [w.end_s],
         "feed_coarse_fraction" => [value("feed_coarse_fraction")?],
+        "feed_coarse_fraction_se" => [value("feed_coarse_fraction")?.and(f_se)],
         "oversize_coarse_fraction" => [value("oversize_coarse_fraction")?],
+        "oversize_coarse_fraction_se" => [value("oversize_coarse_fraction")?.and(c_se)],
         "efficiency" => [e],
         "efficiency_se" => [e.and(batch_se(&es))],
         "undersize_recovery" => [r],
