@@ -96,7 +96,10 @@ fn mutation() -> impl Strategy<Value = Mutation> {
 
 fn apply(text: &str, m: &Mutation) -> String {
     let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
-    let n = lines.len().max(1);
+    if lines.is_empty() {
+        lines.push(String::new());
+    }
+    let n = lines.len();
     match m {
         Mutation::ReplaceValue { line, with } => {
             let l = &mut lines[line % n];
