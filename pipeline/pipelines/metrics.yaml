@@ -33,9 +33,9 @@ params:
     doc: steady window, |outflow - inflow| / inflow per class over the window
   holdup_tolerance:
     type: float
-    default: 0.05
+    default: 0.02
     min: 0.0
-    doc: steady window, relative drift of the hold-up on the deck
+    doc: steady window, hold-up at the window start and its drift within the window, relative to its mean
   min_residence_times:
     type: float
     default: 3.0
