@@ -574,9 +574,8 @@ fn resolve_step(
                                 reads.push(t);
                             }
                         } else if let Some(owner) = table_owner.get(&t) {
+                            // (its own name included: that is a cycle, reported as one)
                             reads.push(owner.clone());
-                        } else if t == name {
-                            p.err(&key, format!("the query reads its own table `{t}`"));
                         }
                         // Other names may be CTEs: the query planner below refuses real unknowns.
                     }
