@@ -7,6 +7,7 @@
 
 pub mod check;
 pub mod cli;
+pub mod clump;
 pub mod deck;
 pub mod error;
 pub mod feed;
