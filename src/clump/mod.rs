@@ -1,5 +1,6 @@
 //! Multi-sphere clumps: templates, their mass properties and their sieve size.
 
+pub mod generate;
 pub mod mass;
 pub mod sieve;
 pub mod template;
