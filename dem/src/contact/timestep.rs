@@ -34,3 +34,40 @@ pub fn hertz_impact(y_eff: f64, r_eff: f64, m_eff: f64, v: f64) -> HertzImpact {
     let delta_max = (15.0 * m_eff * v * v / (16.0 * y_eff * r_eff.sqrt())).powf(0.4);
     HertzImpact { delta_max, contact_time: 2.943_275 * delta_max / v, force_max: k * delta_max.powf(1.5) }
 }
+
+/// Time-step figures of a set of materials and sizes (for a `check` command: flag
+/// `dt > f · min(T_R, t_c / N)` before running, validation.md §3 and T3).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Stability {
+    /// Smallest Rayleigh time over the materials at the smallest radius, s.
+    pub rayleigh_time: f64,
+    /// Shortest elastic Hertz contact time (pairs of the smallest spheres of each material pair,
+    /// and those spheres on each wall material) at relative speed `v_max`, s.
+    pub contact_time: f64,
+    /// `dt / rayleigh_time`.
+    pub dt_over_rayleigh: f64,
+    /// Steps per shortest contact, `contact_time / dt`.
+    pub steps_per_contact: f64,
+}
+
+/// Stability figures for time step `dt`, smallest particle radius `r_min`, largest relative
+/// speed `v_max`, over all particle materials `particle_materials` of `table` (every material of
+/// the table is considered as a possible wall).
+pub fn stability(table: &super::MaterialTable, particle_materials: &[u16], r_min: f64, v_max: f64, dt: f64) -> Stability {
+    let mut tr = f64::INFINITY;
+    let mut tc = f64::INFINITY;
+    for &a in particle_materials {
+        let ma = table.material(a);
+        tr = tr.min(rayleigh_time(ma, r_min));
+        let m = ma.density * 4.0 / 3.0 * std::f64::consts::PI * r_min.powi(3);
+        for b in 0..table.len() as u16 {
+            let y = table.pair(a, b).y_eff;
+            if particle_materials.contains(&b) {
+                let mb = table.material(b).density * 4.0 / 3.0 * std::f64::consts::PI * r_min.powi(3);
+                tc = tc.min(hertz_impact(y, r_min / 2.0, m * mb / (m + mb), v_max).contact_time);
+            }
+            tc = tc.min(hertz_impact(y, r_min, m, v_max).contact_time);
+        }
+    }
+    Stability { rayleigh_time: tr, contact_time: tc, dt_over_rayleigh: dt / tr, steps_per_contact: tc / dt }
+}

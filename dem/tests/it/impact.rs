@@ -235,3 +235,17 @@ fn chung_ooi_3_restitution_sphere_wall() {
         }
     }
 }
+
+/// §3.2: the study's dt = 5e-6 s is 8.6 % of T_R for R = 1.4 mm and gives ~29 steps per 1 m/s
+/// contact; for E = 7e10 it is 323 % of T_R (unstable) and 1.6 steps per contact — the numbers a
+/// `check` command prints before running.
+#[test]
+fn timestep_figures_flag_stiff_materials() {
+    let soft = table1(material(E_STUDY, NU_STUDY, RHO), 0.3, 0.5, 0.0);
+    let s = dem::contact::timestep::stability(&soft, &[0], 1.4e-3, 1.0, 5e-6);
+    assert!(rel(s.rayleigh_time, 5.79e-5) < 2e-3 && (s.dt_over_rayleigh - 0.086).abs() < 1e-3, "{s:?}");
+    assert!((s.steps_per_contact - 29.3).abs() < 0.5, "{s:?}");
+    let stiff = table1(material(7e10, NU_STUDY, RHO), 0.3, 0.5, 0.0);
+    let s = dem::contact::timestep::stability(&stiff, &[0], 1.4e-3, 1.0, 5e-6);
+    assert!((s.dt_over_rayleigh - 3.23).abs() < 0.01 && (s.steps_per_contact - 1.6).abs() < 0.1, "{s:?}");
+}
