@@ -2,9 +2,9 @@
 //!
 //! The rock is an ellipsoid of semi-axes (elongation, 1, flatness) x 0.5 (so its intermediate
 //! dimension is 1) filled by `spheres` spheres: one at the centre with the smallest semi-axis
-//! as radius, the others centred at random points of the inner half of the ellipsoid, each as
-//! large as fits inside the ellipsoid there (its distance to the surface along the ellipsoid's
-//! own metric, shrunk by a random factor between 0.75 and 1 for an uneven surface).
+//! as radius, the others centred at random points of the ellipsoid shrunk to 80 %, each about as
+//! large as fits inside the ellipsoid there (its distance to the nearest of 4,000 surface
+//! points, shrunk by a random factor between 0.8 and 1 for an uneven surface).
 
 use glam::DVec3;
 use rand::{RngExt, SeedableRng};
@@ -24,6 +24,21 @@ pub struct RockShape {
     pub flatness: f64,
 }
 
+/// Points of the ellipsoid's surface (a Fibonacci set of directions, scaled), to measure the
+/// room a sphere has: its nearest surface point, to within the set's spacing.
+fn surface_points(axes: DVec3) -> Vec<DVec3> {
+    let n = 4000;
+    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    (0..n)
+        .map(|k| {
+            let z = 1.0 - 2.0 * (k as f64 + 0.5) / n as f64;
+            let ring = (1.0 - z * z).sqrt();
+            let phi = golden * k as f64;
+            DVec3::new(ring * phi.cos(), ring * phi.sin(), z) * axes
+        })
+        .collect()
+}
+
 pub fn rock(name: &str, shape: RockShape, seed: u64) -> Result<Template, String> {
     if shape.spheres == 0 {
         return Err("a rock needs at least one sphere".to_string());
@@ -35,23 +50,23 @@ pub fn rock(name: &str, shape: RockShape, seed: u64) -> Result<Template, String>
         return Err(format!("flatness {} is outside (0, 1]", shape.flatness));
     }
     let axes = DVec3::new(shape.elongation, 1.0, shape.flatness) * 0.5;
+    let surface = surface_points(axes);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     rng.set_stream(GENERATOR_STREAM);
     let mut centres = vec![DVec3::ZERO];
     let mut radii = vec![axes.min_element()];
-    while centres.len() < shape.spheres {
-        // a random point of the unit ball, mapped into the inner half of the ellipsoid
+    let mut tries = 0;
+    while centres.len() < shape.spheres && tries < 100_000 {
+        tries += 1;
+        // a random point of the unit ball, mapped into the ellipsoid shrunk to 80 %
         let u = DVec3::new(rng.random::<f64>(), rng.random::<f64>(), rng.random::<f64>()) * 2.0 - 1.0;
         if u.length_squared() > 1.0 {
             continue;
         }
-        let p = u * 0.5 * axes;
-        // distance to the surface, approximated by the gap in the ellipsoid's normalised radius
-        // times the smallest semi-axis (a sphere that fits in every direction)
-        let rho = (p / axes).length();
-        let room = (1.0 - rho) * axes.min_element();
-        let r = room * (0.75 + 0.25 * rng.random::<f64>());
-        if r > 0.05 * axes.min_element() {
+        let p = u * 0.8 * axes;
+        let room = surface.iter().map(|q| (*q - p).length()).fold(f64::INFINITY, f64::min);
+        let r = room * (0.8 + 0.2 * rng.random::<f64>());
+        if r > 0.1 * axes.min_element() {
             centres.push(p);
             radii.push(r);
         }
@@ -73,9 +88,12 @@ mod tests {
         assert_eq!(a.centres.len(), 12);
         let (lo, hi) = a.bounds();
         let extent = hi - lo;
-        // every sphere lies inside the ellipsoid of axes 1.8 x 1 x 0.6
-        assert!(extent.x <= 1.8 + 1e-12 && extent.y <= 1.0 + 1e-12 && extent.z <= 0.6 + 1e-12, "{extent}");
-        assert!(extent.x > extent.y && extent.y > extent.z, "{extent}");
+        // inside the ellipsoid 1.8 x 1 x 0.6 (to within the surface sampling), and elongated:
+        // with 12 random spheres the envelope reaches most, not all, of it
+        for (got, want) in [(extent.x, 1.8), (extent.y, 1.0), (extent.z, 0.6)] {
+            assert!(got <= want * 1.02 && got >= want * 0.6, "{extent}");
+        }
+        assert!(extent.x / extent.y > 1.3 && extent.z <= extent.y, "{extent}");
         // the sieve size lies between the thickness and the width of the envelope
         let s = sieve_size(&a);
         assert!(s > extent.z && s <= extent.y + 1e-9, "{s} {extent}");
