@@ -25,6 +25,9 @@ pub trait Real: Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Se
     fn gt(self, o: Self) -> Self::Mask;
     /// Lane-wise `m ? a : b`.
     fn select(m: Self::Mask, a: Self, b: Self) -> Self;
+    /// True if any lane of `m` is set (lets a kernel skip work no lane needs; the results do
+    /// not change, since unselected lanes are discarded anyway).
+    fn any(m: Self::Mask) -> bool;
 }
 
 impl Real for f64 {
@@ -56,6 +59,10 @@ impl Real for f64 {
     #[inline(always)]
     fn select(m: bool, a: Self, b: Self) -> Self {
         if m { a } else { b }
+    }
+    #[inline(always)]
+    fn any(m: bool) -> bool {
+        m
     }
 }
 
@@ -256,6 +263,10 @@ mod avx {
         #[inline(always)]
         fn select(m: __m256d, a: Self, b: Self) -> Self {
             unsafe { F64x4(_mm256_blendv_pd(b.0, a.0, m)) }
+        }
+        #[inline(always)]
+        fn any(m: __m256d) -> bool {
+            unsafe { _mm256_movemask_pd(m) != 0 }
         }
     }
 }

@@ -38,14 +38,18 @@ pub fn mindlin_history<T: Real>(
     let ft_sq = ft.length_squared();
     let limit = c.mu * fn_total.abs();
     let slide = ft_sq.gt(limit * limit);
+    // Sticking: spring plus tangential damping.
+    let ft_stick = ft - vtr.scale(c.gt_over_gn * gamma_n);
+    if !T::any(slide) {
+        *shear = s;
+        return (ft_stick, kt);
+    }
     // Sliding: scale the spring force to the Coulomb limit and truncate the history
     // (ft_sq > limit² >= 0 there, so the division is safe where selected).
     // (s_slide = −ft_slide/k_t = s · limit/|Ft| exactly in real arithmetic: one division less)
     let scale = limit.div(ft_sq.sqrt());
     let ft_slide = ft.scale(scale);
     let s_slide = s.scale(scale);
-    // Sticking: spring plus tangential damping.
-    let ft_stick = ft - vtr.scale(c.gt_over_gn * gamma_n);
     *shear = V3::select(slide, s_slide, s);
     (V3::select(slide, ft_slide, ft_stick), kt)
 }

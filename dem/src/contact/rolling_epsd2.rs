@@ -24,7 +24,8 @@ pub fn epsd2_torque<T: Real>(mu_r: T, kt: T, r_roll: T, fn_total: T, omega_rel: 
     let m = *hist + wt.scale(kr * dt);
     let lim = mu_r * fn_total.abs() * r_roll;
     let m2 = m.length_squared();
-    let m = m.scale(T::select(m2.gt(lim * lim), lim.div(m2.sqrt()), T::splat(1.0)));
+    let over = m2.gt(lim * lim);
+    let m = if T::any(over) { m.scale(T::select(over, lim.div(m2.sqrt()), T::splat(1.0))) } else { m };
     *hist = m;
     m
 }
