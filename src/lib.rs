@@ -13,6 +13,7 @@ pub mod error;
 pub mod feed;
 pub mod material;
 pub mod output;
+pub mod pipeline;
 pub mod progress;
 pub mod scene;
 pub mod sim;

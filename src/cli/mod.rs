@@ -3,6 +3,7 @@
 //! Exit codes (contract): 0 success, 1 run-time failure, 2 bad input.
 
 mod check;
+mod pipeline;
 pub mod schema;
 mod simulate;
 
@@ -38,6 +39,26 @@ pub enum Command {
         #[arg(long)]
         overwrite: bool,
     },
+    /// Run a declarative analysis (pipelines/metrics.yaml) over a run's tables.
+    Pipeline {
+        /// The pipeline file (YAML).
+        pipeline: PathBuf,
+        /// The run directory (manifest.json, events/).
+        #[arg(long)]
+        run: PathBuf,
+        /// Output directory (default RUN_DIR/metrics/).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Override a parameter: --set cut_size_mm=10.5 (repeatable).
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        set: Vec<String>,
+        /// Print the plan (steps in run order, their inputs, kinds and settings) without running.
+        #[arg(long)]
+        explain: bool,
+        /// Print only errors.
+        #[arg(long, short)]
+        quiet: bool,
+    },
     /// Validate a scene without running it and print its derived numbers.
     Check {
         scene: PathBuf,
@@ -52,6 +73,7 @@ pub enum Command {
 #[derive(Debug, Clone, Copy, ValueEnum)]
 pub enum SchemaKind {
     Scene,
+    Pipeline,
     Events,
     States,
     Diagnostics,
@@ -72,6 +94,9 @@ pub fn run(args: impl IntoIterator<Item = OsString>) -> i32 {
             simulate::run(&scene, &out, threads, quiet, overwrite)
         }
         Command::Check { scene, json } => check::run(&scene, json),
+        Command::Pipeline { pipeline, run, out, set, explain, quiet } => {
+            pipeline::run(&pipeline, &run, out.as_deref(), &set, explain, quiet)
+        }
         Command::Schema { which } => schema::run(which),
     };
     match result {
@@ -90,6 +115,10 @@ fn report(e: &Error) {
                 eprintln!("error: {item}");
             }
         }
-        other => eprintln!("error: {other}"),
+        other => {
+            for line in other.to_string().lines() {
+                eprintln!("error: {line}");
+            }
+        }
     }
 }

@@ -1,4 +1,4 @@
-//! `screenflow schema scene|events|states|diagnostics`.
+//! `screenflow schema scene|pipeline|events|states|diagnostics`.
 
 use crate::cli::SchemaKind;
 use crate::error::Error;
@@ -8,6 +8,7 @@ use crate::scene;
 pub fn text(which: SchemaKind) -> String {
     match which {
         SchemaKind::Scene => scene::json_schema(),
+        SchemaKind::Pipeline => crate::pipeline::spec::json_schema(),
         SchemaKind::Events => columns::schema_document(Table::Events),
         SchemaKind::States => columns::schema_document(Table::States),
         SchemaKind::Diagnostics => columns::schema_document(Table::Diagnostics),

@@ -6,6 +6,7 @@ mod deck;
 mod fixtures;
 mod fuzz_scenes;
 mod interop;
+mod pipeline;
 mod run_dir;
 mod schemas;
 mod simulate;

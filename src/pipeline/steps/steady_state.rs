@@ -1,0 +1,349 @@
+//! `steady_state`: binned mass rates of feed, pass, discharge and lost per size class, and the
+//! steady window.
+//!
+//! The steady window is where the screen's inflow equals its outflow for every size class
+//! (the study's definition, shared/reference/pilot-screen.md "What was measured") and the
+//! hold-up on the deck is stationary (validation.md 5.1: evaluate only after hold-up is
+//! stationary, over >= ~3 residence times and >= 10 vibration periods).
+//!
+//! Method `earliest_balanced_start`: bins of `bin_s` from t = 0; the window ends at the end of
+//! the last complete bin while the feed runs; its start is the earliest bin edge t_k such that
+//! over [t_k, end):
+//! 1. for every class with inflow or outflow, |out_c - in_c| <= tolerance * in_c, where in_c is
+//!    the mass fed and out_c the mass passed + discharged + lost in the window;
+//! 2. the hold-up H(t) (mass fed minus mass out since t = 0, at the bin edges) is stationary:
+//!    |H(t_k) - mean H| <= holdup_tolerance * mean H (the window does not start on the filling
+//!    ramp) and |mean H of the second half - mean H of the first half| <= holdup_tolerance * mean H
+//!    (no drift within the window);
+//! 3. the window lasts at least min_residence_times * tau, tau = mean H / feed rate (Little's
+//!    law), and at least min_vibration_periods / f (when the manifest gives f).
+//!
+//! The earliest such start gives the longest window, hence the smallest error bars.
+
+use polars::prelude::*;
+use serde_json::{Value, json};
+
+use super::{Ctx, StepResult, Window, is_event, mass_where};
+
+pub const METHOD: &str = "earliest_balanced_start";
+
+pub fn schema() -> Schema {
+    super::schema_of(&[
+        ("bin", DataType::UInt32),
+        ("bin_start_s", DataType::Float64),
+        ("bin_end_s", DataType::Float64),
+        ("size_class", DataType::UInt16),
+        ("size_mm", DataType::Float64),
+        ("feed_rate_kg_s", DataType::Float64),
+        ("pass_rate_kg_s", DataType::Float64),
+        ("discharge_rate_kg_s", DataType::Float64),
+        ("lost_rate_kg_s", DataType::Float64),
+        ("outflow_rate_kg_s", DataType::Float64),
+        ("holdup_kg", DataType::Float64),
+        ("in_window", DataType::Boolean),
+    ])
+}
+
+pub struct Settings {
+    pub bin_s: f64,
+    pub tolerance: f64,
+    pub holdup_tolerance: f64,
+    pub min_residence_times: f64,
+    pub min_vibration_periods: f64,
+    pub batches: u32,
+}
+
+/// How well a candidate window meets each criterion (ratios to their tolerance: <= 1 passes).
+#[derive(Debug, Clone)]
+struct Candidate {
+    start_bin: usize,
+    /// Largest |out - in| / in over the classes, and its class index.
+    imbalance: f64,
+    worst_class: usize,
+    start_deviation: f64,
+    drift: f64,
+    length_s: f64,
+    min_length_s: f64,
+    mean_holdup_kg: f64,
+    residence_s: f64,
+}
+
+impl Candidate {
+    fn score(&self, s: &Settings) -> f64 {
+        (self.imbalance / s.tolerance)
+            .max(self.start_deviation / s.holdup_tolerance)
+            .max(self.drift / s.holdup_tolerance)
+            .max(self.min_length_s / self.length_s)
+    }
+}
+
+pub fn run(ctx: &Ctx, events: &str, s: &Settings) -> PolarsResult<StepResult> {
+    let ev = ctx.events(events)?;
+    let ends = ev
+        .clone()
+        .select([
+            col("time_s").max().alias("last_s"),
+            col("time_s").filter(is_event("feed")).max().alias("last_feed_s"),
+        ])
+        .collect()?;
+    let last_s = super::f64_at(&ends, "last_s", 0)?.unwrap_or(0.0);
+    let last_feed_s = super::f64_at(&ends, "last_feed_s", 0)?.unwrap_or(0.0);
+    let data_end_s = ctx.run.simulated_time_s.unwrap_or(last_s).max(last_s);
+    // The window ends while the feed runs: at the scene's feed stop, or (events made elsewhere)
+    // at the last feed event when it comes well before the end of the data.
+    let feed_end_s = match ctx.run.feed_stop_s {
+        Some(stop) if stop < data_end_s => stop,
+        _ if ctx.run.feed_stop_s.is_none() && last_feed_s < data_end_s - 2.0 * s.bin_s => last_feed_s,
+        _ => data_end_s,
+    };
+    let n_bins = ((feed_end_s / s.bin_s) * (1.0 + 1e-12)).floor().max(0.0) as usize;
+
+    let classes = ctx.class_sizes()?;
+    let n_classes = classes.len();
+    let class_index: std::collections::HashMap<u16, usize> =
+        classes.iter().enumerate().map(|(i, (c, _))| (*c, i)).collect();
+
+    // Mass per (bin, class, kind), aggregated by polars.
+    let binned = ev
+        .filter(col("time_s").lt(lit(n_bins as f64 * s.bin_s)).and(col("time_s").gt_eq(lit(0.0))))
+        .with_column((col("time_s") / lit(s.bin_s)).floor().cast(DataType::UInt32).alias("bin"))
+        .group_by([col("bin"), col("size_class")])
+        .agg([
+            mass_where(is_event("feed")).alias("feed"),
+            mass_where(is_event("pass")).alias("pass"),
+            mass_where(is_event("discharge")).alias("discharge"),
+            mass_where(is_event("lost")).alias("lost"),
+        ])
+        .collect()?;
+    // Dense [bin][class][kind] masses (a loop over aggregates, not events).
+    let mut mass = vec![[0.0f64; 4]; n_bins * n_classes];
+    {
+        let bins = binned.column("bin")?.u32()?;
+        let cls = binned.column("size_class")?.u16()?;
+        let cols: Vec<Vec<Option<f64>>> = ["feed", "pass", "discharge", "lost"]
+            .iter()
+            .map(|k| super::f64_values(&binned, k))
+            .collect::<PolarsResult<_>>()?;
+        #[allow(clippy::needless_range_loop)]
+        for row in 0..binned.height() {
+            let (Some(b), Some(c)) = (bins.get(row), cls.get(row)) else { continue };
+            let Some(&ci) = class_index.get(&c) else { continue };
+            let b = b as usize;
+            if b >= n_bins {
+                continue;
+            }
+            for k in 0..4 {
+                mass[b * n_classes + ci][k] += cols[k][row].unwrap_or(0.0);
+            }
+        }
+    }
+    let at = |b: usize, c: usize| &mass[b * n_classes + c];
+    let out = |m: &[f64; 4]| m[1] + m[2] + m[3];
+
+    // Hold-up per class and in total at the end of each bin.
+    let mut holdup_class = vec![0.0f64; n_bins * n_classes];
+    let mut holdup = vec![0.0f64; n_bins + 1]; // holdup[k] = H at t_k = k * bin_s
+    {
+        let mut running = vec![0.0f64; n_classes];
+        for b in 0..n_bins {
+            for c in 0..n_classes {
+                running[c] += at(b, c)[0] - out(at(b, c));
+                holdup_class[b * n_classes + c] = running[c];
+            }
+            holdup[b + 1] = running.iter().sum();
+        }
+    }
+    // Suffix sums of inflow and outflow per class: in/out over [t_k, end).
+    let mut suffix_in = vec![0.0f64; (n_bins + 1) * n_classes];
+    let mut suffix_out = vec![0.0f64; (n_bins + 1) * n_classes];
+    for b in (0..n_bins).rev() {
+        for c in 0..n_classes {
+            suffix_in[b * n_classes + c] = suffix_in[(b + 1) * n_classes + c] + at(b, c)[0];
+            suffix_out[b * n_classes + c] = suffix_out[(b + 1) * n_classes + c] + out(at(b, c));
+        }
+    }
+    // Prefix sums of the hold-up at bin ends, for the half-window means.
+    let mut prefix_h = vec![0.0f64; n_bins + 2];
+    for k in 1..=n_bins {
+        prefix_h[k + 1] = prefix_h[k] + holdup[k];
+    }
+    let mean_h = |from: usize, to: usize| -> f64 {
+        // mean of holdup[from..=to-1+1]: the hold-up at the ends of bins from..to
+        if to <= from { f64::NAN } else { (prefix_h[to + 1] - prefix_h[from + 1]) / (to - from) as f64 }
+    };
+    let period_s = ctx.run.vibration_hz.map(|f| 1.0 / f);
+
+    let mut candidates = Vec::new();
+    for k in 0..n_bins.saturating_sub(1) {
+        let bins = n_bins - k;
+        let length_s = bins as f64 * s.bin_s;
+        let mut imbalance: f64 = 0.0;
+        let mut worst_class = 0;
+        let mut in_total = 0.0;
+        for c in 0..n_classes {
+            let i = suffix_in[k * n_classes + c];
+            let o = suffix_out[k * n_classes + c];
+            in_total += i;
+            if i == 0.0 && o == 0.0 {
+                continue; // an empty class carries no mass
+            }
+            let r = if i > 0.0 { (o - i).abs() / i } else { f64::INFINITY };
+            if r > imbalance {
+                imbalance = r;
+                worst_class = c;
+            }
+        }
+        if in_total <= 0.0 {
+            continue;
+        }
+        // H at the ends of bins k..n-1 (indices k+1..=n of `holdup`).
+        let h_all = mean_h(k, n_bins);
+        let half = k + bins / 2;
+        let h_first = mean_h(k, half);
+        let h_second = mean_h(half, n_bins);
+        let (start_deviation, drift) = if h_all > 0.0 {
+            ((holdup[k] - h_all).abs() / h_all, (h_second - h_first).abs() / h_all)
+        } else {
+            (f64::INFINITY, f64::INFINITY)
+        };
+        let residence_s = h_all / (in_total / length_s);
+        let min_length_s =
+            (s.min_residence_times * residence_s).max(period_s.map_or(0.0, |p| s.min_vibration_periods * p));
+        candidates.push(Candidate {
+            start_bin: k,
+            imbalance,
+            worst_class,
+            start_deviation,
+            drift,
+            length_s,
+            min_length_s,
+            mean_holdup_kg: h_all,
+            residence_s,
+        });
+    }
+    let chosen = candidates.iter().find(|c| c.score(s) <= 1.0).cloned();
+    let window = chosen.as_ref().map(|c| Window {
+        start_s: c.start_bin as f64 * s.bin_s,
+        end_s: n_bins as f64 * s.bin_s,
+        batches: s.batches,
+    });
+
+    // The rates table: every bin and class.
+    let mut cols: [Vec<f64>; 7] = Default::default();
+    let (mut bin_ids, mut class_ids, mut inside) = (Vec::new(), Vec::new(), Vec::new());
+    let mut bin_starts = Vec::new();
+    for b in 0..n_bins {
+        for (ci, (c, size)) in classes.iter().enumerate() {
+            let m = at(b, ci);
+            bin_ids.push(b as u32);
+            bin_starts.push(b as f64 * s.bin_s);
+            class_ids.push(*c);
+            cols[0].push(*size);
+            cols[1].push(m[0] / s.bin_s);
+            cols[2].push(m[1] / s.bin_s);
+            cols[3].push(m[2] / s.bin_s);
+            cols[4].push(m[3] / s.bin_s);
+            cols[5].push(out(m) / s.bin_s);
+            cols[6].push(holdup_class[b * n_classes + ci]);
+            inside.push(chosen.as_ref().is_some_and(|w| b >= w.start_bin));
+        }
+    }
+    let bin_ends: Vec<f64> = bin_starts.iter().map(|t| t + s.bin_s).collect();
+    let [size_mm, feed, pass, discharge, lost, outflow, hold] = cols;
+    let table = df!(
+        "bin" => bin_ids,
+        "bin_start_s" => bin_starts,
+        "bin_end_s" => bin_ends,
+        "size_class" => class_ids,
+        "size_mm" => size_mm,
+        "feed_rate_kg_s" => feed,
+        "pass_rate_kg_s" => pass,
+        "discharge_rate_kg_s" => discharge,
+        "lost_rate_kg_s" => lost,
+        "outflow_rate_kg_s" => outflow,
+        "holdup_kg" => hold,
+        "in_window" => inside,
+    )?;
+
+    let describe = |c: &Candidate| {
+        json!({
+            "start_s": c.start_bin as f64 * s.bin_s,
+            "max_class_imbalance": finite(c.imbalance),
+            "worst_class": classes.get(c.worst_class).map(|x| x.0),
+            "worst_class_size_mm": classes.get(c.worst_class).map(|x| x.1),
+            "holdup_start_deviation": finite(c.start_deviation),
+            "holdup_drift": finite(c.drift),
+            "mean_holdup_kg": finite(c.mean_holdup_kg),
+            "mean_residence_s": finite(c.residence_s),
+            "length_s": c.length_s,
+            "min_length_s": finite(c.min_length_s),
+        })
+    };
+    let mut info = serde_json::Map::new();
+    info.insert("method".into(), json!(METHOD));
+    info.insert(
+        "method_description".into(),
+        json!("earliest bin edge t_k such that over [t_k, end): |out_c - in_c| <= tolerance * in_c for every class carrying mass (out = pass + discharge + lost); |H(t_k) - mean H| and |mean H(2nd half) - mean H(1st half)| <= holdup_tolerance * mean H, H = hold-up on the deck; length >= max(min_residence_times * mean H / feed rate, min_vibration_periods / f)"),
+    );
+    info.insert("bin_s".into(), json!(s.bin_s));
+    info.insert("tolerance".into(), json!(s.tolerance));
+    info.insert("holdup_tolerance".into(), json!(s.holdup_tolerance));
+    info.insert("min_residence_times".into(), json!(s.min_residence_times));
+    info.insert("min_vibration_periods".into(), json!(s.min_vibration_periods));
+    info.insert("vibration_period_s".into(), json!(period_s));
+    info.insert("batches".into(), json!(s.batches));
+    info.insert("data_end_s".into(), json!(data_end_s));
+    info.insert("feed_end_s".into(), json!(feed_end_s));
+    info.insert("window_s".into(), window.map_or(Value::Null, |w| json!([w.start_s, w.end_s])));
+    if let Some(c) = &chosen {
+        info.insert("at_window".into(), describe(c));
+    }
+
+    let failure = if window.is_some() {
+        None
+    } else {
+        let end = n_bins as f64 * s.bin_s;
+        Some(match candidates.iter().min_by(|a, b| a.score(s).total_cmp(&b.score(s))) {
+            None => format!(
+                "no steady window: the events give {n_bins} complete bins of {} s with feed before {end} s; nothing to balance",
+                s.bin_s
+            ),
+            Some(best) => {
+                info.insert("best_candidate".into(), describe(best));
+                let mut why = Vec::new();
+                if best.imbalance > s.tolerance {
+                    let (c, size) = classes[best.worst_class];
+                    why.push(format!(
+                        "class {c} ({size} mm) has outflow {:.1} % off its inflow (tolerance {} %)",
+                        best.imbalance * 100.0,
+                        s.tolerance * 100.0
+                    ));
+                }
+                if best.start_deviation > s.holdup_tolerance || best.drift > s.holdup_tolerance {
+                    why.push(format!(
+                        "the hold-up is not stationary (start {:.1} % off its mean, drift {:.1} %; tolerance {} %)",
+                        best.start_deviation * 100.0,
+                        best.drift * 100.0,
+                        s.holdup_tolerance * 100.0
+                    ));
+                }
+                if best.min_length_s > best.length_s {
+                    why.push(format!(
+                        "it lasts {:.3} s, less than the {:.3} s needed ({} residence times of {:.3} s, {} vibration periods)",
+                        best.length_s, best.min_length_s, s.min_residence_times, best.residence_s, s.min_vibration_periods
+                    ));
+                }
+                format!(
+                    "no steady window in [0, {end}] s: the closest candidate, [{}, {end}] s, fails because {}. Run the scene longer, or loosen the step's tolerance / holdup_tolerance",
+                    best.start_bin as f64 * s.bin_s,
+                    why.join("; and ")
+                )
+            }
+        })
+    };
+    Ok(StepResult { tables: vec![(String::new(), table)], info, window, failure })
+}
+
+fn finite(x: f64) -> Value {
+    if x.is_finite() { json!(x) } else { Value::Null }
+}

@@ -1,0 +1,9 @@
+//! The metrics pipelines (`screenflow pipeline`), on synthetic runs with known answers.
+
+mod bad_pipelines;
+mod cli;
+mod common;
+mod duckdb;
+mod elsewhere;
+mod metrics;
+mod schema;
