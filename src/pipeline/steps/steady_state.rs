@@ -314,7 +314,8 @@ pub fn run(ctx: &Ctx, events: &str, s: &Settings) -> PolarsResult<StepResult> {
                 if best.imbalance > s.tolerance {
                     let (c, size) = classes[best.worst_class];
                     why.push(format!(
-                        "class {c} ({size} mm) has outflow {:.1} % off its inflow (tolerance {} %)",
+                        "class {c} ({} mm) has outflow {:.1} % off its inflow (tolerance {} %)",
+                        (size * 1e6).round() / 1e6,
                         best.imbalance * 100.0,
                         s.tolerance * 100.0
                     ));
