@@ -9,3 +9,6 @@ if ! .venv/bin/python -c 'import duckdb, pyarrow, polars' 2>/dev/null; then
 fi
 export SCREENFLOW_PYTHON="$PWD/.venv/bin/python"
 cargo test --locked "$@"
+# The solver core (dem/) is a crate of its own until it moves into src/: its physics tests run
+# optimized.
+cargo test --release --manifest-path dem/Cargo.toml "$@"
