@@ -470,8 +470,18 @@ impl World {
         let skin = self.cfg.skin;
         self.ensure_scratch();
         let nb = &mut self.nb;
-        let r_max = self.particles.radius.iter().fold(0.0f64, |m, &r| m.max(r));
-        nb.blocks = Blocks::plan(&self.particles.position, 2.0 * r_max + skin, &per);
+        // Blocks at least one typical interaction range wide (the 90th percentile radius): pairs
+        // of the few larger spheres that reach past the next block go to the (serial) far group.
+        let r_typ = {
+            let mut r: Vec<f64> = self.particles.radius.clone();
+            if r.is_empty() {
+                0.0
+            } else {
+                let k = (r.len() * 9 / 10).min(r.len() - 1);
+                *r.select_nth_unstable_by(k, |a, b| a.total_cmp(b)).1
+            }
+        };
+        nb.blocks = Blocks::plan(&self.particles.position, 2.0 * r_typ + skin, &per);
         nb.grid.bin(&self.particles.position, &self.particles.radius, skin, &per, &mut nb.perm);
         nb.block_of.clear();
         nb.block_of.extend(self.particles.position.iter().map(|&x| nb.blocks.block_of(x)));
