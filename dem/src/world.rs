@@ -17,6 +17,8 @@
 //! Determinism: no float reduction depends on the thread count (sums are per particle in a
 //! fixed order; the kinetic energy sums fixed chunks in chunk order; maxima are exact).
 
+use std::sync::atomic::{AtomicUsize, Ordering};
+
 use glam::DVec3;
 use rayon::prelude::*;
 
@@ -585,50 +587,43 @@ impl World {
         let par_particles = threads > 1 && self.particles.len() > PCHUNK;
         let dt = self.cfg.dt;
         let t_start = std::time::Instant::now();
-        {
-            let p = &mut self.particles;
-            if !self.forces_zeroed {
-                p.force.fill(DVec3::ZERO);
-                p.torque.fill(DVec3::ZERO);
-            }
-            self.forces_zeroed = false;
-            let list = &mut self.nb.list;
-            let ctx = PairCtx {
-                x: &p.position,
-                v: &p.velocity,
-                w: &p.omega,
-                rad: &p.radius,
-                coeffs: self.materials.coeffs(),
-                shifts: &self.shifts,
-                dt,
-                force: SendPtr(p.force.as_mut_ptr()),
-                torque: SendPtr(p.torque.as_mut_ptr()),
-                pairs: &list.pairs,
-                consts: &list.consts,
-                shear: SendPtr(list.shear.as_mut_ptr()),
-                roll: SendPtr(list.roll.as_mut_ptr()),
-                has_hist: SendPtr(list.has_hist.as_mut_ptr()),
-                group_start: &list.group_start,
-                avx2: self.simd,
-            };
-            let phases = self.nb.blocks.phases();
-            for (k, ph) in phases.into_iter().enumerate() {
-                // SAFETY: groups of one phase touch disjoint particles and disjoint pair ranges
-                // (neighbor::blocks); phases run one after the other.
-                if par && k < 3 && ph.len() > 1 {
-                    ph.into_par_iter().for_each(|g| unsafe { ctx.run_group::<F, R, C>(g) });
-                } else {
-                    for g in ph {
-                        unsafe { ctx.run_group::<F, R, C>(g) };
-                    }
-                }
-            }
-        }
-        let t_pairs = std::time::Instant::now();
-        self.times.pairs += (t_pairs - t_start).as_secs_f64();
-        // Per-particle pass: walls, gravity, final kick.
         let nchunks = self.ensure_scratch();
         let p = &mut self.particles;
+        if !self.forces_zeroed {
+            p.force.fill(DVec3::ZERO);
+            p.torque.fill(DVec3::ZERO);
+        }
+        self.forces_zeroed = false;
+        // Raw pointers to everything written during the evaluation (pair phases write forces,
+        // torques and pair histories; the particle pass writes forces, torques, velocities,
+        // angular velocities and its chunk's scratch). Disjointness is by construction: see
+        // `PairCtx::run_group` and the chunk counter below.
+        let fptr = SendPtr(p.force.as_mut_ptr());
+        let tptr = SendPtr(p.torque.as_mut_ptr());
+        let vptr = SendPtr(p.velocity.as_mut_ptr());
+        let wptr = SendPtr(p.omega.as_mut_ptr());
+        let scptr = SendPtr(self.scratch.as_mut_ptr());
+        let n = p.position.len();
+        let list = &mut self.nb.list;
+        let ctx = PairCtx {
+            x: &p.position,
+            v: vptr.0,
+            w: wptr.0,
+            rad: &p.radius,
+            coeffs: self.materials.coeffs(),
+            shifts: &self.shifts,
+            dt,
+            force: fptr,
+            torque: tptr,
+            pairs: &list.pairs,
+            consts: &list.consts,
+            shear: SendPtr(list.shear.as_mut_ptr()),
+            roll: SendPtr(list.roll.as_mut_ptr()),
+            has_hist: SendPtr(list.has_hist.as_mut_ptr()),
+            group_start: &list.group_start,
+            avx2: self.simd,
+        };
+        let phases = self.nb.blocks.phases();
         let (x, rad, mass, inv_mass, inv_inertia, mat) = (&p.position, &p.radius, &p.mass, &p.inv_mass, &p.inv_inertia, &p.material);
         let walls = &self.walls;
         let materials = &self.materials;
@@ -692,17 +687,72 @@ impl World {
                 }
             }
         };
-        if par_particles {
-            (p.force.par_chunks_mut(PCHUNK), p.torque.par_chunks_mut(PCHUNK), p.velocity.par_chunks_mut(PCHUNK), p.omega.par_chunks_mut(PCHUNK), self.scratch[..nchunks].par_iter_mut())
-                .into_par_iter()
-                .enumerate()
-                .for_each(|(c, (f, t, v, o, s))| body(c, f, t, v, o, s));
+        // SAFETY (both paths): chunk c covers particles c·PCHUNK.. of one chunk only, and is
+        // taken by exactly one thread; the pair phases are over before the first chunk starts.
+        let chunk = |c: usize| unsafe {
+            let s = c * PCHUNK;
+            let len = PCHUNK.min(n - s);
+            body(
+                c,
+                std::slice::from_raw_parts_mut(fptr.get().add(s), len),
+                std::slice::from_raw_parts_mut(tptr.get().add(s), len),
+                std::slice::from_raw_parts_mut(vptr.get().add(s), len),
+                std::slice::from_raw_parts_mut(wptr.get().add(s), len),
+                &mut *scptr.get().add(c),
+            )
+        };
+        let t_pairs;
+        if par || par_particles {
+            // One parallel region per evaluation: every thread takes groups of each phase from
+            // a shared counter, spin barriers separate the phases, thread 0 runs the far group,
+            // then chunks of the particle pass are taken the same way. Which thread runs what
+            // does not change any result.
+            let next: [AtomicUsize; 5] = Default::default();
+            let barrier = SpinBarrier::new(threads);
+            let mid = std::sync::Mutex::new(None);
+            rayon::broadcast(|bc| {
+                for (k, ph) in phases.iter().enumerate() {
+                    if k == 3 {
+                        if bc.index() == 0 {
+                            for g in ph.clone() {
+                                unsafe { ctx.run_group::<F, R, C>(g) };
+                            }
+                        }
+                    } else {
+                        loop {
+                            let g = ph.start + next[k].fetch_add(1, Ordering::Relaxed);
+                            if g >= ph.end {
+                                break;
+                            }
+                            unsafe { ctx.run_group::<F, R, C>(g) };
+                        }
+                    }
+                    barrier.wait();
+                }
+                if bc.index() == 0 {
+                    *mid.lock().unwrap() = Some(std::time::Instant::now());
+                }
+                loop {
+                    let c = next[4].fetch_add(1, Ordering::Relaxed);
+                    if c >= nchunks {
+                        break;
+                    }
+                    chunk(c);
+                }
+            });
+            t_pairs = mid.into_inner().unwrap().unwrap_or_else(std::time::Instant::now);
         } else {
-            let it = p.force.chunks_mut(PCHUNK).zip(p.torque.chunks_mut(PCHUNK)).zip(p.velocity.chunks_mut(PCHUNK)).zip(p.omega.chunks_mut(PCHUNK)).zip(self.scratch[..nchunks].iter_mut());
-            for (c, ((((f, t), v), o), s)) in it.enumerate() {
-                body(c, f, t, v, o, s);
+            for ph in phases {
+                for g in ph {
+                    unsafe { ctx.run_group::<F, R, C>(g) };
+                }
+            }
+            t_pairs = std::time::Instant::now();
+            for c in 0..nchunks {
+                chunk(c);
             }
         }
+        self.times.pairs += (t_pairs - t_start).as_secs_f64();
         self.times.particles += t_pairs.elapsed().as_secs_f64();
         if update {
             for sc in &mut self.scratch[..nchunks] {
@@ -797,17 +847,64 @@ fn simd_available() -> bool {
     }
 }
 
-#[derive(Clone, Copy)]
+/// A barrier that spins (the phases of one evaluation are short).
+struct SpinBarrier {
+    n: usize,
+    count: AtomicUsize,
+    generation: AtomicUsize,
+}
+
+impl SpinBarrier {
+    fn new(n: usize) -> Self {
+        SpinBarrier { n, count: AtomicUsize::new(0), generation: AtomicUsize::new(0) }
+    }
+    fn wait(&self) {
+        let g = self.generation.load(Ordering::Acquire);
+        if self.count.fetch_add(1, Ordering::AcqRel) + 1 == self.n {
+            self.count.store(0, Ordering::Relaxed);
+            self.generation.fetch_add(1, Ordering::Release);
+        } else {
+            let mut spins = 0u32;
+            while self.generation.load(Ordering::Acquire) == g {
+                if spins < 1 << 12 {
+                    std::hint::spin_loop();
+                    spins += 1;
+                } else {
+                    std::thread::yield_now();
+                }
+            }
+        }
+    }
+}
+
 struct SendPtr<T>(*mut T);
+
+impl<T> Clone for SendPtr<T> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<T> Copy for SendPtr<T> {}
+
+impl<T> SendPtr<T> {
+    /// The pointer (a method, so that closures capture the wrapper, not the raw field).
+    #[inline(always)]
+    fn get(self) -> *mut T {
+        self.0
+    }
+}
 // SAFETY: used only for disjoint writes, see `PairCtx::run_group`.
 unsafe impl<T> Send for SendPtr<T> {}
 unsafe impl<T> Sync for SendPtr<T> {}
 
+// SAFETY: shared between the threads of one evaluation; all writes are disjoint (see run_group).
+unsafe impl Sync for PairCtx<'_> {}
+
 /// Everything the pair kernel reads, and raw pointers to what it writes.
 struct PairCtx<'a> {
     x: &'a [DVec3],
-    v: &'a [DVec3],
-    w: &'a [DVec3],
+    v: *mut DVec3,
+    w: *mut DVec3,
     rad: &'a [f64],
     coeffs: &'a [contact::PairCoeffs],
     shifts: &'a [DVec3; 9],
@@ -1012,9 +1109,9 @@ impl PairCtx<'_> {
                 rb,
                 pc.r_eff,
                 pc.m_eff,
-                V3::from_d(*self.v.get_unchecked(a)) - V3::from_d(*self.v.get_unchecked(b)),
-                V3::from_d(*self.w.get_unchecked(a)),
-                V3::from_d(*self.w.get_unchecked(b)),
+                V3::from_d(*self.v.add(a)) - V3::from_d(*self.v.add(b)),
+                V3::from_d(*self.w.add(a)),
+                V3::from_d(*self.w.add(b)),
                 self.dt,
                 &mut shv,
                 &mut rov,
@@ -1085,9 +1182,9 @@ impl PairCtx<'_> {
                     V3::new(F64x4(_mm256_i32gather_pd::<8>(p, idx)), F64x4(_mm256_i32gather_pd::<8>(p.add(1), idx)), F64x4(_mm256_i32gather_pd::<8>(p.add(2), idx)))
                 };
                 let (ia3, ib3, ik3) = (idx3(ia), idx3(ib), idx3(ks));
-                let vr = gv(self.v.as_ptr(), ia3) - gv(self.v.as_ptr(), ib3);
-                let wa = gv(self.w.as_ptr(), ia3);
-                let wb = gv(self.w.as_ptr(), ib3);
+                let vr = gv(self.v, ia3) - gv(self.v, ib3);
+                let wa = gv(self.w, ia3);
+                let wb = gv(self.w, ib3);
                 let mut shv = if F { gv(self.shear.0, ik3) } else { V3::zero() };
                 let mut rov = if R == ROLL_EPSD2 { gv(self.roll.0, ik3) } else { V3::zero() };
                 let pf = contact::pair_contact::<F64x4, F, R, C>(
