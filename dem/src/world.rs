@@ -56,6 +56,12 @@ pub struct WorldConfig {
     /// Use the 4-lane (AVX2) pair kernel when the CPU has it. Same bits either way; off only to
     /// test that promise or to compare speed.
     pub simd: bool,
+    /// The world has the current rayon pool to itself while it steps (default): each force
+    /// evaluation is one `rayon::broadcast` with spin barriers between its phases (fastest).
+    /// Set false when several worlds step concurrently in one pool (a parameter sweep inside a
+    /// `par_iter`): the barriers could then wait on threads busy with another world; the
+    /// work-stealing variant is used instead. Results are the same bits either way.
+    pub exclusive_pool: bool,
 }
 
 impl WorldConfig {
@@ -70,6 +76,7 @@ impl WorldConfig {
             model: ContactModel::default(),
             sort_particles: true,
             simd: true,
+            exclusive_pool: true,
         }
     }
 }
@@ -585,6 +592,7 @@ impl World {
         // same order per particle (see `neighbor::blocks`), so results are bit-identical.
         let par = threads > 1 && self.nb.list.pairs.len() > PAR_MIN_PAIRS;
         let par_particles = threads > 1 && self.particles.len() > PCHUNK;
+        let exclusive = self.cfg.exclusive_pool;
         let dt = self.cfg.dt;
         let t_start = std::time::Instant::now();
         let nchunks = self.ensure_scratch();
@@ -702,7 +710,21 @@ impl World {
             )
         };
         let t_pairs;
-        if par || par_particles {
+        if (par || par_particles) && !exclusive {
+            // Work-stealing variant (safe when several worlds share the pool): one parallel
+            // iterator per phase, then over chunks.
+            for (k, ph) in phases.into_iter().enumerate() {
+                if k < 3 && ph.len() > 1 {
+                    ph.into_par_iter().for_each(|g| unsafe { ctx.run_group::<F, R, C>(g) });
+                } else {
+                    for g in ph {
+                        unsafe { ctx.run_group::<F, R, C>(g) };
+                    }
+                }
+            }
+            t_pairs = std::time::Instant::now();
+            (0..nchunks).into_par_iter().for_each(|c| chunk(c));
+        } else if par || par_particles {
             // One parallel region per evaluation: every thread takes groups of each phase from
             // a shared counter, spin barriers separate the phases, thread 0 runs the far group,
             // then chunks of the particle pass are taken the same way. Which thread runs what

@@ -13,6 +13,10 @@ fn bed(rolling: RollingModel) -> World {
 }
 
 fn bed_with(rolling: RollingModel, simd: bool) -> World {
+    bed_full(rolling, simd, true)
+}
+
+fn bed_full(rolling: RollingModel, simd: bool, exclusive: bool) -> World {
     let mut rng = Rng(7);
     let (lx, ly) = (0.06, 0.06);
     let m = material(E_STUDY, NU_STUDY, RHO);
@@ -20,6 +24,7 @@ fn bed_with(rolling: RollingModel, simd: bool) -> World {
     c.periodic = Periodicity { x: Some((0.0, lx)), y: Some((0.0, ly)) };
     c.model.rolling = rolling;
     c.simd = simd;
+    c.exclusive_pool = exclusive;
     let mut w = World::new(c, table_wall(m, m, 0.3, 0.5, 0.02));
     w.add_wall(Wall::new(WallShape::Plane(Plane::floor(0.0)), 1).with_motion(Motion::wiggle(DVec3::Z, 0.004, 25.0)));
     let s = 4.0e-3;
@@ -69,6 +74,17 @@ fn thread_count_determinism_dense_bed() {
         };
         let (a, pairs, builds, n) = run(1);
         let (b, _, builds2, _) = run(2);
+        // and the work-stealing variant (several worlds sharing a pool), two worlds at once
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        let both: Vec<Vec<u64>> = pool.install(|| {
+            use rayon::prelude::*;
+            (0..2).into_par_iter().map(|_| {
+                let mut w = bed_full(rolling, true, false);
+                w.run(steps);
+                state_bits(&w)
+            }).collect()
+        });
+        assert!(both.iter().all(|s| *s == a), "{rolling:?}: work-stealing variant differs");
         assert!(pairs > 4096 && n > 1024, "bed too small to exercise the parallel paths: {pairs} pairs, {n} particles");
         assert!(builds > 3, "no neighbour rebuilds happened ({builds})");
         assert_eq!(builds, builds2);
