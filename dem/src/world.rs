@@ -35,8 +35,11 @@ use crate::wall::{Wall, WallContact, WallShape};
 
 /// Particles per chunk of the per-particle passes (fixed: results do not depend on it).
 const PCHUNK: usize = 512;
-/// Fewest pairs for which the pair phases run in parallel.
-const PAR_MIN_PAIRS: usize = 4096;
+/// Fewest pairs for which the pair phases run in parallel (below, a step is too short for
+/// the synchronisation to pay: bed-small, 2,000 spheres, runs no faster on 2 threads).
+const PAR_MIN_PAIRS: usize = 16_384;
+/// Fewest particles for which the per-particle passes run in parallel.
+const PAR_MIN_PARTICLES: usize = 4096;
 
 /// Settings of a world.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -451,7 +454,7 @@ impl World {
             f.fill(DVec3::ZERO);
             t.fill(DVec3::ZERO);
         };
-        if rayon::current_num_threads() > 1 && nchunks > 1 {
+        if rayon::current_num_threads() > 1 && p.position.len() >= PAR_MIN_PARTICLES {
             (p.position.par_chunks_mut(PCHUNK), p.velocity.par_chunks_mut(PCHUNK), p.omega.par_chunks_mut(PCHUNK), p.force.par_chunks_mut(PCHUNK), p.torque.par_chunks_mut(PCHUNK), self.scratch[..nchunks].par_iter_mut())
                 .into_par_iter()
                 .enumerate()
@@ -591,7 +594,7 @@ impl World {
         // Path choice by size and thread count only: both paths run the same groups in the
         // same order per particle (see `neighbor::blocks`), so results are bit-identical.
         let par = threads > 1 && self.nb.list.pairs.len() > PAR_MIN_PAIRS;
-        let par_particles = threads > 1 && self.particles.len() > PCHUNK;
+        let par_particles = threads > 1 && self.particles.len() >= PAR_MIN_PARTICLES;
         let exclusive = self.cfg.exclusive_pool;
         let dt = self.cfg.dt;
         let t_start = std::time::Instant::now();

@@ -18,7 +18,7 @@ fn bed_with(rolling: RollingModel, simd: bool) -> World {
 
 fn bed_full(rolling: RollingModel, simd: bool, exclusive: bool) -> World {
     let mut rng = Rng(7);
-    let (lx, ly) = (0.06, 0.06);
+    let (lx, ly) = (0.12, 0.12);
     let m = material(E_STUDY, NU_STUDY, RHO);
     let mut c = cfg(5e-6, DVec3::new(0.0, 0.0, -9.81));
     c.periodic = Periodicity { x: Some((0.0, lx)), y: Some((0.0, ly)) };
@@ -30,8 +30,8 @@ fn bed_full(rolling: RollingModel, simd: bool, exclusive: bool) -> World {
     let s = 4.0e-3;
     let mut id = 0;
     for k in 0..8 {
-        for j in 0..15 {
-            for i in 0..15 {
+        for j in 0..30 {
+            for i in 0..30 {
                 id += 1;
                 let big = k == 4 && i % 5 == 0 && j % 5 == 0;
                 if k == 4 && !big && (i % 5 <= 1) && (j % 5 <= 1) {
@@ -41,7 +41,7 @@ fn bed_full(rolling: RollingModel, simd: bool, exclusive: bool) -> World {
                 let x = DVec3::new((i as f64 + 0.5) * s, (j as f64 + 0.5) * s, 2.2e-3 + k as f64 * s);
                 let v = DVec3::new(rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5) * 0.2;
                 let om = DVec3::new(rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5) * 50.0;
-                w.add_particle(ParticleInit { id: 1000 - id, position: x, velocity: v, omega: om, radius: r, material: 0 });
+                w.add_particle(ParticleInit { id: 100_000 - id, position: x, velocity: v, omega: om, radius: r, material: 0 });
             }
         }
     }
@@ -61,7 +61,7 @@ fn state_bits(w: &World) -> Vec<u64> {
 #[test]
 fn thread_count_determinism_dense_bed() {
     for rolling in [RollingModel::None, RollingModel::Epsd2, RollingModel::Cdt] {
-        let steps = if rolling == RollingModel::None { 3000 } else { 1000 };
+        let steps = if rolling == RollingModel::None { 2000 } else { 600 };
         let run = |threads: usize| {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
             pool.install(|| {
@@ -85,7 +85,7 @@ fn thread_count_determinism_dense_bed() {
             }).collect()
         });
         assert!(both.iter().all(|s| *s == a), "{rolling:?}: work-stealing variant differs");
-        assert!(pairs > 4096 && n > 1024, "bed too small to exercise the parallel paths: {pairs} pairs, {n} particles");
+        assert!(pairs > 16_384 && n > 4096, "bed too small to exercise the parallel paths: {pairs} pairs, {n} particles");
         assert!(builds > 3, "no neighbour rebuilds happened ({builds})");
         assert_eq!(builds, builds2);
         assert!(a == b, "{rolling:?}: 1 and 2 threads differ");
