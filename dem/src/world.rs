@@ -257,9 +257,13 @@ impl World {
         }
     }
 
-    /// Ids of the listed pairs (smaller id first), in list order.
+    /// Ids of the listed pairs (smaller id first), in list order (empty while the list is stale
+    /// after an add/remove, until the next step or `rebuild`).
     pub fn listed_pair_ids(&self) -> Vec<(u64, u64)> {
         let ids = &self.particles.id;
+        if !self.nb.valid {
+            return Vec::new();
+        }
         self.nb.list.pairs.iter().map(|p| (ids[p.a as usize], ids[p.b as usize])).collect()
     }
 
@@ -794,7 +798,9 @@ impl World {
     pub fn contact_stats(&self) -> ContactStats {
         let p = &self.particles;
         let mut st = ContactStats::default();
-        for pr in &self.nb.list.pairs {
+        // (after an add/remove the list is stale until the next step: pairs are skipped)
+        let pairs: &[Pair] = if self.nb.valid { &self.nb.list.pairs } else { &[] };
+        for pr in pairs {
             let (a, b) = (pr.a as usize, pr.b as usize);
             let d = p.position[a] - p.position[b] + self.shifts[pr.shift as usize];
             let delta = p.radius[a] + p.radius[b] - d.length();
@@ -837,7 +843,8 @@ impl World {
                 consider(p.id[i], 2, GuardCause::Speed { speed: s2.sqrt(), limit: limits.max_speed });
             }
         }
-        for pr in &self.nb.list.pairs {
+        let pairs: &[Pair] = if self.nb.valid { &self.nb.list.pairs } else { &[] };
+        for pr in pairs {
             let (a, b) = (pr.a as usize, pr.b as usize);
             let d = p.position[a] - p.position[b] + self.shifts[pr.shift as usize];
             let delta = p.radius[a] + p.radius[b] - d.length();

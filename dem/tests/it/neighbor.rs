@@ -74,6 +74,9 @@ fn history_follows_particles_through_removal_and_rebuild() {
     assert!(h12 != DVec3::ZERO, "no tangential history to carry");
     let wall_before: Vec<_> = w.wall_contacts().iter().map(|s| (w.particles().ids()[s.particle as usize], s.shear)).collect();
     assert_eq!(w.remove_ids(&[12]), 1);
+    // the guard and the statistics work on a stale list too
+    assert!(w.check(&GuardLimits::default()).is_ok());
+    let _ = w.contact_stats();
     assert_eq!(w.particles().ids().to_vec(), vec![10, 11, 13, 14]);
     assert_eq!(w.pair_history(10, 11).unwrap().0, h12);
     let wall_after: Vec<_> = w.wall_contacts().iter().map(|s| (w.particles().ids()[s.particle as usize], s.shear)).collect();
