@@ -163,19 +163,38 @@ pub fn wall_contact<const FRIC: bool, const ROLL: u8, const CLAMP: bool>(
     shear: &mut DVec3,
     roll: &mut DVec3,
 ) -> (DVec3, DVec3) {
-    let c = &Coeffs::of(c);
-    let (n, vr, w) = (V3::from_d(n), V3::from_d(vr), V3::from_d(w));
     let (mut sh, mut ro) = (V3::from_d(*shear), V3::from_d(*roll));
+    let (f, t) = wall_contact_lanes::<f64, FRIC, ROLL, CLAMP>(&Coeffs::of(c), V3::from_d(n), delta, radius, mass, V3::from_d(vr), V3::from_d(w), dt, &mut sh, &mut ro);
+    *shear = sh.to_d();
+    *roll = ro.to_d();
+    (f.to_d(), t.to_d())
+}
+
+/// [`wall_contact`] on lanes (one contact or four).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub fn wall_contact_lanes<T: Real, const FRIC: bool, const ROLL: u8, const CLAMP: bool>(
+    c: &Coeffs<T>,
+    n: V3<T>,
+    delta: T,
+    radius: T,
+    mass: T,
+    vr: V3<T>,
+    w: V3<T>,
+    dt: T,
+    shear: &mut V3<T>,
+    roll: &mut V3<T>,
+) -> (V3<T>, V3<T>) {
     let vn = vr.dot(n);
-    let nrm = hertz::hertz_normal::<f64, CLAMP>(c, radius, mass, delta, vn);
+    let nrm = hertz::hertz_normal::<T, CLAMP>(c, radius, mass, delta, vn);
     let mut force = n.scale(nrm.fn_total);
     let mut torque = V3::zero();
-    let cr = radius - 0.5 * delta;
-    let mut kt = 0.0;
+    let cr = radius - T::splat(0.5) * delta;
+    let mut kt = T::splat(0.0);
     if FRIC {
         let vt = vr - n.scale(vn);
         let vtr = vt + n.cross(w.scale(cr));
-        let (ft, k) = mindlin_history::mindlin_history(c, n, vtr, dt, nrm.fn_total, nrm.sqrtval, nrm.gamma_n, &mut sh);
+        let (ft, k) = mindlin_history::mindlin_history(c, n, vtr, dt, nrm.fn_total, nrm.sqrtval, nrm.gamma_n, shear);
         kt = k;
         force = force + ft;
         torque = n.cross(ft).scale(-cr);
@@ -187,10 +206,8 @@ pub fn wall_contact<const FRIC: bool, const ROLL: u8, const CLAMP: bool>(
             kt = c.g8 * nrm.sqrtval;
         }
         let r = radius - delta;
-        let wr = w.scale(cr / r);
-        torque = torque - rolling_epsd2::epsd2_torque(c.mu_r, kt, radius, nrm.fn_total, wr, n, dt, &mut ro);
+        let wr = w.scale(cr.div(r));
+        torque = torque - rolling_epsd2::epsd2_torque(c.mu_r, kt, radius, nrm.fn_total, wr, n, dt, roll);
     }
-    *shear = sh.to_d();
-    *roll = ro.to_d();
-    (force.to_d(), torque.to_d())
+    (force, torque)
 }
