@@ -74,14 +74,19 @@ fn four_lanes(cs: &[Contact], c: &PairCoeffs) -> [f64; 4] {
     let cf = Coeffs { y43: s(c.y43), y2: s(c.y2), g8: s(c.g8), damp: s(c.damp), gt_over_gn: s(c.gt_over_gn), mu: s(c.mu), mu_r: s(c.mu_r) };
     let mut acc = V3::<F64x4>::zero();
     for q in cs.chunks_exact(4) {
-        let g = |f: &dyn Fn(&Contact) -> V3<f64>| {
-            let v = [f(&q[0]), f(&q[1]), f(&q[2]), f(&q[3])];
-            V3::new(F64x4::from_array(v.map(|v| v.x)), F64x4::from_array(v.map(|v| v.y)), F64x4::from_array(v.map(|v| v.z)))
-        };
-        let mut sh = g(&|c| c.shear);
+        macro_rules! g {
+            ($f:ident) => {
+                V3::new(
+                    F64x4::from_array([q[0].$f.x, q[1].$f.x, q[2].$f.x, q[3].$f.x]),
+                    F64x4::from_array([q[0].$f.y, q[1].$f.y, q[2].$f.y, q[3].$f.y]),
+                    F64x4::from_array([q[0].$f.z, q[1].$f.z, q[2].$f.z, q[3].$f.z]),
+                )
+            };
+        }
+        let mut sh = g!(shear);
         let mut ro = V3::zero();
         let delta = F64x4::from_array([q[0].delta, q[1].delta, q[2].delta, q[3].delta]);
-        let f = pair_contact::<F64x4, true, ROLL_NONE, false>(&cf, g(&|c| c.en), delta, s(2.35e-3), s(2.35e-3), s(1.175e-3), s(7e-5), g(&|c| c.vr), g(&|c| c.wa), g(&|c| c.wb), s(5e-6), &mut sh, &mut ro);
+        let f = pair_contact::<F64x4, true, ROLL_NONE, false>(&cf, g!(en), delta, s(2.35e-3), s(2.35e-3), s(1.175e-3), s(7e-5), g!(vr), g!(wa), g!(wb), s(5e-6), &mut sh, &mut ro);
         acc = acc + f.force + f.torque_i;
     }
     acc.x.to_array()
