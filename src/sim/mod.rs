@@ -159,7 +159,7 @@ impl<'a> Runner<'a> {
 
         // the particles created in the last batch join the world, the terminated ones leave it
         if let Some(screen) = &mut self.screen {
-            screen.apply_changes(&mut self.world);
+            screen.apply_changes(&mut self.world, steps_done as f64 * dt);
         }
         let balance = match &self.screen {
             Some(screen) => screen.final_balance(&self.world),

@@ -6,9 +6,11 @@
 //! points down the incline: e_x = (cos a, 0, -sin a), e_z = (sin a, 0, cos a).
 //!
 //! Events are stamped with the time of the step in which they happen. Feed: the particle is
-//! created (fed) at its scheduled step, in the feed box; it joins the DEM world at the next
-//! batch of changes (at most [`APPLY_EVERY`] steps later, so the neighbour list is not rebuilt
-//! for every single particle). Pass: the centre went below the underside of the plate (it can
+//! created (fed) at its scheduled step, in the feed box, and flies freely (initial velocity and
+//! gravity) until it joins the DEM world at the next batch of changes, at most [`APPLY_EVERY`]
+//! steps later, where it would have been: the neighbour list is rebuilt once per batch rather
+//! than for every particle, and the particle's path is the same (nothing touches it in the feed
+//! box's free fall; positions are checked against the current state when it is created). Pass: the centre went below the underside of the plate (it can
 //! only have gone through an aperture). Discharge: the centre went past the discharge end.
 //! Lost: over a side wall or the back wall, or far out of the domain. A particle with a terminal
 //! event leaves the world at the next batch of changes; until then it moves on as before and
@@ -27,7 +29,7 @@ use crate::scene::Scene;
 use crate::scene::model::{Deck, Vibration};
 
 /// Steps between batches of particle insertions and removals.
-pub const APPLY_EVERY: u64 = 50;
+pub const APPLY_EVERY: u64 = 25;
 /// A particle whose centre is this far above the deck (deck frame z) has left the domain, m.
 pub const DOMAIN_HEIGHT_M: f64 = 2.0;
 
@@ -117,7 +119,9 @@ pub struct Screen {
     pub meta: HashMap<u64, ParticleMeta>,
     untouched: HashSet<u64>,
     terminated: HashSet<u64>,
-    pending_add: Vec<NewParticle>,
+    /// Created particles waiting for the batch, with their creation time.
+    pending_add: Vec<(NewParticle, f64)>,
+    gravity_deck: DVec3,
     pending_remove: Vec<u64>,
     /// Indices of world particles near the feed box, and the neighbour build they belong to.
     near_box: Vec<usize>,
@@ -147,6 +151,7 @@ impl Screen {
             untouched: HashSet::new(),
             terminated: HashSet::new(),
             pending_add: Vec::new(),
+            gravity_deck: frame.to_deck(world.config().gravity),
             pending_remove: Vec::new(),
             near_box: Vec::new(),
             membership_builds: u64::MAX,
@@ -173,13 +178,14 @@ impl Screen {
         if world.neighbor_builds() != self.membership_builds || step % APPLY_EVERY == 0 {
             self.refresh_box_membership(world);
         }
-        let (frame, near_box, pending) = (&self.frame, &self.near_box, &self.pending_add);
+        let (frame, near_box, pending, g) = (&self.frame, &self.near_box, &self.pending_add, self.gravity_deck);
         let particles = world.particles();
         let (positions, radii) = (particles.positions(), particles.radii());
         let overlaps = |p: DVec3, r: f64, q: DVec3, rq: f64| (p - q).length_squared() < (r + rq) * (r + rq);
         let created = self.feeder.feed(t, |p, r, new| {
             near_box.iter().any(|&i| overlaps(p, r, frame.to_deck(positions[i]), radii[i]))
-                || pending.iter().chain(new).any(|n| overlaps(p, r, n.position_m, n.radius_m))
+                || pending.iter().any(|(n, t0)| overlaps(p, r, free_flight(n, t - t0, g).0, n.radius_m))
+                || new.iter().any(|n| overlaps(p, r, n.position_m, n.radius_m))
         });
         for n in created {
             events.push(Event {
@@ -197,19 +203,15 @@ impl Screen {
             self.balance.fed_mass_kg += n.mass_kg;
             self.meta.insert(n.id, ParticleMeta { class: n.class, size_mm: n.radius_m * 2e3, mass_kg: n.mass_kg });
             self.untouched.insert(n.id);
-            self.pending_add.push(n);
+            self.pending_add.push((n, t));
         }
-        // New particles join the world at once, at positions checked against the current
-        // state; removals wait for the batch.
         if step % APPLY_EVERY == 0 {
-            self.apply_changes(world);
-        } else {
-            self.insert_pending(world);
+            self.apply_changes(world, t);
         }
     }
 
     /// Inserts the created particles into the world and removes the terminated ones.
-    pub fn apply_changes(&mut self, world: &mut World) {
+    pub fn apply_changes(&mut self, world: &mut World, t: f64) {
         if !self.pending_remove.is_empty() {
             world.remove_ids(&self.pending_remove);
             for id in self.pending_remove.drain(..) {
@@ -218,15 +220,12 @@ impl Screen {
                 self.untouched.remove(&id);
             }
         }
-        self.insert_pending(world);
-    }
-
-    fn insert_pending(&mut self, world: &mut World) {
-        for n in self.pending_add.drain(..) {
+        for (n, t0) in self.pending_add.drain(..) {
+            let (position, velocity) = free_flight(&n, t - t0, self.gravity_deck);
             world.add_particle(ParticleInit {
                 id: n.id,
-                position: self.frame.to_world(n.position_m),
-                velocity: self.frame.to_world(n.velocity_m_s),
+                position: self.frame.to_world(position),
+                velocity: self.frame.to_world(velocity),
                 omega: DVec3::ZERO,
                 radius: n.radius_m,
                 material: self.material,
@@ -334,7 +333,7 @@ impl Screen {
                 by_class[m.class as usize] += m.mass_kg;
             }
         }
-        for n in &self.pending_add {
+        for (n, _) in &self.pending_add {
             by_class[n.class as usize] += n.mass_kg;
         }
         by_class
@@ -352,4 +351,10 @@ impl Screen {
     pub fn is_on_deck(&self, id: u64) -> bool {
         !self.terminated.contains(&id)
     }
+}
+
+/// Position and velocity (deck frame) of a created particle `elapsed` seconds after its
+/// creation, in free flight.
+fn free_flight(n: &NewParticle, elapsed: f64, gravity: DVec3) -> (DVec3, DVec3) {
+    (n.position_m + n.velocity_m_s * elapsed + 0.5 * gravity * elapsed * elapsed, n.velocity_m_s + gravity * elapsed)
 }
