@@ -60,3 +60,12 @@ fn duckdb_query_gives_the_numbers_of_summary_json() {
         assert_close(row.2.unwrap(), class["partition_oversize"].as_f64().unwrap(), 1e-9, "partition");
     }
 }
+
+/// The query README.md shows is the one tested above, word for word.
+#[test]
+fn readme_shows_the_tested_query() {
+    let query = std::fs::read_to_string(crate_dir().join("docs/duckdb-query.sql")).unwrap();
+    let body = &query[query.find("WITH params AS (").expect("the query starts with its params")..];
+    let readme = std::fs::read_to_string(crate_dir().join("README.md")).unwrap();
+    assert!(readme.contains(body.trim_end()), "README.md must show docs/duckdb-query.sql from `WITH params AS (` on");
+}
