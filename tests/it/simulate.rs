@@ -190,3 +190,29 @@ fn a_bed_run_reports_particle_steps() {
     assert_eq!(replaced.status.code(), Some(0), "{}", stderr(&replaced));
     assert_eq!(manifest(&run)["threads"], 1);
 }
+
+/// Every bundled scene runs (its first 200 steps, through the same code as `simulate`), and
+/// closes its mass balance.
+#[test]
+fn every_bundled_scene_runs() {
+    let mut scenes: Vec<_> = std::fs::read_dir(repo().join("scenes"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "yaml"))
+        .collect();
+    scenes.sort();
+    assert!(scenes.len() >= 17, "the study's 13 scenes, the smoke scene, the 3 bench beds");
+    for path in scenes {
+        let mut scene = screenflow::scene::load(&path).unwrap();
+        scene.steps = 200;
+        scene.duration_s = 200.0 * scene.dt_s;
+        let name = path.file_stem().unwrap().to_string_lossy().to_string();
+        let run = scratch(&format!("every-scene-{name}"));
+        let _ = std::fs::remove_dir_all(&run);
+        let options = screenflow::sim::RunOptions { threads: Some(2), quiet: true };
+        let manifest = screenflow::sim::run(&scene, &run, &options).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(manifest.steps, 200, "{name}");
+        assert!(manifest.mass_balance_closes, "{name}: {:?}", manifest.mass_balance);
+        assert!(manifest.mass_balance.fed_count > 0, "{name} has particles");
+    }
+}
