@@ -81,6 +81,9 @@ pub enum Error {
     /// A failure while running: exit code 1.
     #[error("{0}")]
     Run(String),
+    /// Stopped by a signal (SIGINT, SIGTERM) after a clean stop: exit code 128 + the signal.
+    #[error("{message}")]
+    Interrupted { signal: i32, message: String },
     #[error("{context}: {source}")]
     Io {
         context: String,
@@ -94,6 +97,7 @@ impl Error {
         match self {
             Error::Input(_) | Error::Inputs(_) | Error::Refused(_) => 2,
             Error::Run(_) | Error::Io { .. } => 1,
+            Error::Interrupted { signal, .. } => 128 + signal,
         }
     }
 

@@ -1,6 +1,8 @@
 //! `screenflow simulate SCENE --out RUN_DIR [--threads N] [--quiet] [--overwrite]`.
 
 use std::path::Path;
+use std::sync::Arc;
+use std::sync::atomic::AtomicUsize;
 
 use crate::error::Error;
 use crate::output::RunDir;
@@ -15,7 +17,13 @@ pub fn run(scene_path: &Path, out: &Path, threads: Option<u32>, quiet: bool, ove
     if overwrite {
         RunDir::remove_previous(out)?;
     }
-    let manifest = sim::run(&scene, out, &RunOptions { threads, quiet })?;
+    // SIGINT and SIGTERM stop the run cleanly after the current step (exit 130 / 143).
+    let stop = Arc::new(AtomicUsize::new(0));
+    for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        signal_hook::flag::register_usize(signal, Arc::clone(&stop), signal as usize)
+            .map_err(|e| Error::io("cannot install the signal handlers", e))?;
+    }
+    let manifest = sim::run(&scene, out, &RunOptions { threads, quiet, stop: Some(stop) })?;
     if !quiet {
         let b = &manifest.mass_balance;
         eprintln!(

@@ -10,6 +10,8 @@ pub mod screen;
 pub mod setup;
 
 use std::path::Path;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 use dem::{GuardLimits, World};
@@ -36,6 +38,17 @@ pub struct RunOptions {
     /// Overrides the scene's thread count.
     pub threads: Option<u32>,
     pub quiet: bool,
+    /// Set (to the signal's number) by a signal handler to stop the run after the current step.
+    pub stop: Option<Arc<AtomicUsize>>,
+}
+
+/// Signal names for messages.
+fn signal_name(signal: usize) -> &'static str {
+    match signal {
+        2 => "SIGINT",
+        15 => "SIGTERM",
+        _ => "a signal",
+    }
 }
 
 /// Guard limits of a scene: overlaps beyond half the radius, or speeds beyond ten times the
@@ -63,6 +76,7 @@ struct Runner<'a> {
     screen: Option<Screen>,
     limits: GuardLimits,
     quiet: bool,
+    stop: Option<Arc<AtomicUsize>>,
     events: Vec<Event>,
     balance: MassBalance,
     particle_steps: u64,
@@ -102,6 +116,7 @@ impl<'a> Runner<'a> {
             screen,
             limits: guard_limits(report),
             quiet: options.quiet,
+            stop: options.stop.clone(),
             events,
             balance,
             particle_steps: 0,
@@ -118,6 +133,7 @@ impl<'a> Runner<'a> {
         let started = Instant::now();
         let mut last_diag = (Instant::now(), 0u64);
         let mut failure: Option<String> = None;
+        let mut interrupted: Option<usize> = None;
 
         if states_every.is_some() {
             self.write_states(&run_dir, 0.0)?;
@@ -152,6 +168,10 @@ impl<'a> Runner<'a> {
             if step % PROGRESS_EVERY == 0 {
                 progress.update(self.snapshot(step));
             }
+            if let Some(signal) = self.stop.as_ref().map(|s| s.load(Ordering::Relaxed)).filter(|s| *s != 0) {
+                interrupted = Some(signal);
+                break;
+            }
         }
         self.flush_events(&run_dir)?;
         let steps_done = self.world.step_count();
@@ -171,9 +191,21 @@ impl<'a> Runner<'a> {
         };
         let all = [StateColumn::Velocity, StateColumn::AngularVelocity, StateColumn::Size];
         run_dir.write_final_states(self.state_rows(steps_done as f64 * dt, &all))?;
+        let stopped = interrupted.map(|signal| {
+            format!(
+                "interrupted by {} at t = {:.6} s (step {steps_done}); the files written so far are complete",
+                signal_name(signal),
+                steps_done as f64 * dt
+            )
+        });
+        let status = match (&failure, &stopped) {
+            (Some(_), _) => Status::Failed,
+            (None, Some(_)) => Status::Interrupted,
+            (None, None) => Status::Complete,
+        };
         let outcome = RunOutcome {
-            status: if failure.is_some() { Status::Failed } else { Status::Complete },
-            error: failure.clone(),
+            status,
+            error: failure.clone().or_else(|| stopped.clone()),
             steps: steps_done,
             simulated_time_s: steps_done as f64 * dt,
             particle_steps: self.particle_steps,
@@ -182,6 +214,9 @@ impl<'a> Runner<'a> {
         let manifest = run_dir.finish(outcome)?;
         if let Some(message) = failure {
             return Err(Error::Run(message));
+        }
+        if let (Some(signal), Some(message)) = (interrupted, stopped) {
+            return Err(Error::Interrupted { signal: signal as i32, message });
         }
         if !manifest.mass_balance_closes {
             return Err(Error::Run(format!("the mass balance does not close: {:?}", manifest.mass_balance)));

@@ -209,10 +209,44 @@ fn every_bundled_scene_runs() {
         let name = path.file_stem().unwrap().to_string_lossy().to_string();
         let run = scratch(&format!("every-scene-{name}"));
         let _ = std::fs::remove_dir_all(&run);
-        let options = screenflow::sim::RunOptions { threads: Some(2), quiet: true };
+        let options = screenflow::sim::RunOptions { threads: Some(2), quiet: true, stop: None };
         let manifest = screenflow::sim::run(&scene, &run, &options).unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!(manifest.steps, 200, "{name}");
         assert!(manifest.mass_balance_closes, "{name}: {:?}", manifest.mass_balance);
         assert!(manifest.mass_balance.fed_count > 0, "{name} has particles");
     }
+}
+
+/// SIGTERM stops a run after the current step: exit 143, the manifest says `interrupted`, every
+/// part file is complete and the mass balance closes.
+#[test]
+fn sigterm_stops_a_run_cleanly() {
+    let run = scratch("simulate-sigterm");
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_screenflow"))
+        .args(["simulate", "scenes/pilot-90cm.yaml", "--out", run.to_str().unwrap(), "--threads", "1", "--quiet"])
+        .current_dir(repo())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // wait for the run to be under way (its manifest says running), then half a second more
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+    while !run.join("manifest.json").exists() {
+        assert!(std::time::Instant::now() < deadline, "the run did not start");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    let killed = std::process::Command::new("kill").args(["-TERM", &child.id().to_string()]).status().unwrap();
+    assert!(killed.success());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(143), "{err}");
+    assert!(err.contains("interrupted by SIGTERM at t = "), "{err}");
+    let m = manifest(&run);
+    assert_eq!(m["status"], "interrupted");
+    assert_eq!(m["mass_balance_closes"], true);
+    assert!(m["steps"].as_u64().unwrap() > 0 && m["steps"].as_u64().unwrap() < 6_000_000);
+    let events = read_table(&run.join("events"));
+    let rows: usize = events.iter().map(|b| b.num_rows()).sum();
+    assert_eq!(rows as u64, m["tables"]["events"]["rows"].as_u64().unwrap());
+    assert!(!read_table(&run.join("final_states")).is_empty());
 }
