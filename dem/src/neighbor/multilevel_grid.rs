@@ -77,6 +77,8 @@ impl MultiLevelGrid {
         self.levels.clear();
         self.level_of.clear();
         if n == 0 {
+            self.order.clear();
+            self.level_tmp.clear();
             return;
         }
         let (mut rmin, mut rmax) = (f64::INFINITY, 0.0f64);

@@ -131,3 +131,24 @@ fn guard_reports_first_bad_particle() {
     assert_eq!(v.particle_id, w.particles().ids()[0]);
     assert!(v.to_string().contains("non-finite velocity"), "{v}");
 }
+
+/// Degenerate worlds step without panicking: empty, then one particle fed in, then removed again,
+/// in a periodic box with a moving wall (the screen feeds and drains particles this way).
+#[test]
+fn empty_and_single_particle_worlds_step() {
+    let mut c = cfg(5e-6, DVec3::new(0.0, 0.0, -9.81));
+    c.periodic = Periodicity { x: Some((0.0, 0.05)), y: Some((0.0, 0.05)) };
+    let m = material(E_STUDY, NU_STUDY, RHO);
+    let mut w = World::new(c, table_wall(m, m, 0.3, 0.5, 0.0));
+    w.add_wall(Wall::new(WallShape::Plane(Plane::floor(0.0)), 1).with_motion(Motion::wiggle(DVec3::Z, 0.004, 25.0)));
+    w.run(10);
+    assert_eq!(w.kinetic_energy(), 0.0);
+    w.add_particle(ParticleInit::at_rest(5, DVec3::new(0.049, 0.001, 0.01), 2e-3, 0));
+    w.run(3000);
+    assert!(w.check(&GuardLimits::default()).is_ok());
+    let p = w.particles().positions()[0];
+    assert!(p.x >= -0.001 && p.x < 0.051 && p.z > 0.0, "{p:?}");
+    w.remove_ids(&[5]);
+    w.run(10);
+    assert!(w.particles().is_empty());
+}
