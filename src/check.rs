@@ -18,7 +18,8 @@ use serde::Serialize;
 use crate::error::Error;
 use crate::scene::Scene;
 use crate::scene::model::MaterialId;
-use crate::stability::{hertz_impact, rayleigh_time_s};
+use dem::contact::Material as DemMaterial;
+use dem::contact::timestep::{hertz_impact, rayleigh_time};
 
 /// Nominal transport speed used to estimate the hold-up of a screen, m/s.
 pub const NOMINAL_TRANSPORT_SPEED_M_S: f64 = 0.3;
@@ -219,7 +220,12 @@ pub fn require_stable(report: &Report) -> Result<(), Error> {
 }
 
 fn rayleigh(m: &crate::scene::model::Material, radius_m: f64) -> f64 {
-    rayleigh_time_s(radius_m, m.density_kg_m3.unwrap_or(f64::NAN), m.shear_modulus_pa, m.poisson_ratio)
+    let material = DemMaterial {
+        youngs_modulus: m.youngs_modulus_pa,
+        poisson_ratio: m.poisson_ratio,
+        density: m.density_kg_m3.unwrap_or(f64::NAN),
+    };
+    rayleigh_time(&material, radius_m)
 }
 
 fn norm(v: [f64; 3]) -> f64 {
@@ -262,13 +268,13 @@ fn shortest_contact(scene: &Scene, kinds: &[ParticleKind], speed: f64) -> Contac
         let density = scene.materials[k.material].density_kg_m3.unwrap_or(f64::NAN);
         let mass = density * 4.0 / 3.0 * PI * k.radius_m.powi(3);
         let mut consider = |kind: &'static str, m_eff: f64, r_eff: f64, y_eff: f64| {
-            let impact = hertz_impact(m_eff, r_eff, y_eff, speed);
-            if impact.duration_s < best.duration_s {
+            let impact = hertz_impact(y_eff, r_eff, m_eff, speed);
+            if impact.contact_time < best.duration_s {
                 best = ContactReport {
                     kind,
                     radius_m: k.radius_m,
-                    duration_s: impact.duration_s,
-                    max_overlap_fraction_of_radius: impact.max_overlap_m / k.radius_m,
+                    duration_s: impact.contact_time,
+                    max_overlap_fraction_of_radius: impact.delta_max / k.radius_m,
                 };
             }
         };

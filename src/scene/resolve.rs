@@ -9,11 +9,11 @@ use std::path::Path;
 
 use crate::deck::{ApertureLattice, LatticeProblem};
 use crate::error::InputError;
-use crate::material::{self, Elastic};
 use crate::scene::model::*;
 use crate::scene::particles_file;
 use crate::scene::raw::*;
 use crate::yaml::LocationIndex;
+use dem::contact::{Interaction as DemInteraction, Material as DemMaterial, PairCoeffs};
 
 /// Mass fractions must sum to 100 % within this many percentage points (rounding in tables).
 pub const MASS_PERCENT_TOLERANCE: f64 = 0.01;
@@ -161,13 +161,12 @@ pub fn resolve(raw: &RawScene, file: &Path, index: &LocationIndex) -> Result<Sce
                 c.fail(&format!("{path}.poisson_ratio"), nu, "expected a Poisson's ratio in (-1, 0.5)");
             }
             let density = m.density_kg_m3.map(|d| c.positive(&format!("{path}.density_kg_m3"), d, "a density"));
-            let elastic = Elastic { youngs_modulus_pa: youngs, poisson_ratio: nu };
             Material {
                 name: name.clone(),
                 density_kg_m3: density,
                 youngs_modulus_pa: youngs,
                 poisson_ratio: nu,
-                shear_modulus_pa: elastic.shear_modulus_pa(),
+                shear_modulus_pa: youngs / (2.0 * (1.0 + nu)),
             }
         })
         .collect();
@@ -217,15 +216,20 @@ pub fn resolve(raw: &RawScene, file: &Path, index: &LocationIndex) -> Result<Sce
                 0.0
             }
         };
-        let (ea, eb) = (elastic_of(&materials, a), elastic_of(&materials, b));
+        // Y*, G* and beta as LIGGGHTS mixes them (the solver's own derivation)
+        let coeffs = PairCoeffs::new(
+            &elastic_of(&materials, a),
+            &elastic_of(&materials, b),
+            &DemInteraction { restitution: e.clamp(f64::MIN_POSITIVE, 1.0), friction: 0.0, rolling_friction: 0.0 },
+        );
         interactions.push(Interaction {
             materials: [key.0, key.1],
             restitution: e,
             sliding_friction: mu,
             rolling_friction: mu_r,
-            effective_youngs_pa: material::effective_youngs_pa(ea, eb),
-            effective_shear_pa: material::effective_shear_pa(ea, eb),
-            damping_beta: material::damping_beta(e.clamp(f64::MIN_POSITIVE, 1.0)),
+            effective_youngs_pa: coeffs.y_eff,
+            effective_shear_pa: coeffs.g_eff,
+            damping_beta: coeffs.beta,
         });
     }
 
@@ -353,11 +357,11 @@ pub fn resolve(raw: &RawScene, file: &Path, index: &LocationIndex) -> Result<Sce
     })
 }
 
-fn elastic_of(materials: &[Material], id: MaterialId) -> Elastic {
+fn elastic_of(materials: &[Material], id: MaterialId) -> DemMaterial {
     materials
         .get(id)
-        .map(|m| Elastic { youngs_modulus_pa: m.youngs_modulus_pa, poisson_ratio: m.poisson_ratio })
-        .unwrap_or(Elastic { youngs_modulus_pa: f64::NAN, poisson_ratio: f64::NAN })
+        .map(|m| DemMaterial { youngs_modulus: m.youngs_modulus_pa, poisson_ratio: m.poisson_ratio, density: 0.0 })
+        .unwrap_or(DemMaterial { youngs_modulus: f64::NAN, poisson_ratio: f64::NAN, density: 0.0 })
 }
 
 const MM: f64 = 1e-3;

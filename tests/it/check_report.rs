@@ -97,3 +97,15 @@ fn unstable_dt_is_refused_with_the_accepted_dt() {
     assert!(err.contains("124.15 us"), "{err}");
     assert!(err.contains("would be accepted"), "{err}");
 }
+
+/// The mixed moduli of the resolved scene (validation.md 1.2 and 1.8): for the study's rock
+/// with itself Y* = E / (2 (1 - nu^2)) = 3.1348e7 Pa, G* = E / (4 (2 - nu)(1 + nu)) = 5.5617e6 Pa,
+/// beta(e = 0.3) = ln 0.3 / sqrt(ln^2 0.3 + pi^2) = -0.357857.
+#[test]
+fn pilot_mixed_moduli_and_damping() {
+    let scene = screenflow::scene::load(&crate::common::repo().join("scenes/pilot-90cm.yaml")).unwrap();
+    let rock = &scene.interactions[0];
+    assert!((rock.effective_youngs_pa / 3.134796e7 - 1.0).abs() < 1e-6);
+    assert!((rock.effective_shear_pa / 5.561735e6 - 1.0).abs() < 1e-6);
+    assert!((rock.damping_beta + 0.357857).abs() < 1e-6);
+}
