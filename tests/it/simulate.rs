@@ -250,3 +250,15 @@ fn sigterm_stops_a_run_cleanly() {
     assert_eq!(rows as u64, m["tables"]["events"]["rows"].as_u64().unwrap());
     assert!(!read_table(&run.join("final_states")).is_empty());
 }
+
+/// A scene whose time step is unstable is refused before it starts (exit 2), and no run
+/// directory is made.
+#[test]
+fn an_unstable_time_step_is_refused_before_the_run() {
+    let run = scratch("simulate-unstable-dt");
+    let _ = std::fs::remove_dir_all(&run);
+    let out = simulate("tests/scenes/bad/unstable-dt.yaml", &run, "1");
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("is not stable") && stderr(&out).contains("would be accepted"), "{}", stderr(&out));
+    assert!(!run.exists());
+}
