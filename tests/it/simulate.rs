@@ -1,14 +1,12 @@
 //! `screenflow simulate`: a screen run accounts for every particle, the events are the same
 //! on one and two threads, an unstable run stops with exit 1 and keeps its files.
 
-use std::fs::File;
 use std::path::Path;
 
 use arrow_array::RecordBatch;
-use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 
 use crate::common::{python, repo, scratch, screenflow, stderr};
-use crate::writer::parts;
+use crate::writer::{parts, read_all};
 
 fn manifest(run: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(run.join("manifest.json")).unwrap()).unwrap()
@@ -16,19 +14,6 @@ fn manifest(run: &Path) -> serde_json::Value {
 
 fn simulate(scene: &str, run: &Path, threads: &str) -> std::process::Output {
     screenflow(&["simulate", scene, "--out", run.to_str().unwrap(), "--threads", threads, "--quiet"])
-}
-
-fn read_table(dir: &Path) -> Vec<RecordBatch> {
-    parts(dir)
-        .iter()
-        .flat_map(|p| {
-            ParquetRecordBatchReaderBuilder::try_new(File::open(p).unwrap())
-                .unwrap()
-                .build()
-                .unwrap()
-                .map(|b| b.unwrap())
-        })
-        .collect()
 }
 
 /// The small fixture screen (one panel of 5 x 5 10 mm holes, 12 mm and 6 mm spheres at
@@ -84,7 +69,7 @@ fn events_are_identical_on_one_and_two_threads() {
         assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     }
     for table in ["events", "final_states", "diagnostics"] {
-        let (a, b) = (read_table(&one.join(table)), read_table(&two.join(table)));
+        let (a, b) = (read_all(&one.join(table)), read_all(&two.join(table)));
         let rows = |t: &[RecordBatch]| t.iter().map(|b| b.num_rows()).sum::<usize>();
         assert_eq!(rows(&a), rows(&b), "{table}");
         if table == "diagnostics" {
@@ -155,12 +140,12 @@ fn an_unstable_run_stops_with_exit_1_and_keeps_its_files() {
     // the first guard check is at step 100
     assert_eq!(m["steps"], 100);
     for table in ["events", "diagnostics", "final_states"] {
-        let batches = read_table(&run.join(table));
+        let batches = read_all(&run.join(table));
         assert!(!parts(&run.join(table)).is_empty(), "{table} has a readable part");
         let _ = batches;
     }
     // a row every 10 steps up to step 90, and the state at the failure (step 100)
-    assert_eq!(read_table(&run.join("diagnostics")).iter().map(|b| b.num_rows()).sum::<usize>(), 10);
+    assert_eq!(read_all(&run.join("diagnostics")).iter().map(|b| b.num_rows()).sum::<usize>(), 10);
 }
 
 /// The bench bed reports its work in the manifest: 2,000 particles x 200 steps.
@@ -175,7 +160,7 @@ fn a_bed_run_reports_particle_steps() {
     assert!(m["particle_steps_per_s"].as_f64().unwrap() > 0.0);
     assert_eq!(m["threads"], 2);
     // states at t = 0 and every 100 steps: 3 samples of 2,000 particles
-    assert_eq!(read_table(&run.join("states")).iter().map(|b| b.num_rows()).sum::<usize>(), 3 * 2000);
+    assert_eq!(read_all(&run.join("states")).iter().map(|b| b.num_rows()).sum::<usize>(), 3 * 2000);
     // a second run into the same folder is refused; --overwrite replaces it
     let again = simulate("tests/scenes/good/bench-bed-short.yaml", &run, "1");
     assert_eq!(again.status.code(), Some(2));
@@ -245,10 +230,10 @@ fn sigterm_stops_a_run_cleanly() {
     assert_eq!(m["status"], "interrupted");
     assert_eq!(m["mass_balance_closes"], true);
     assert!(m["steps"].as_u64().unwrap() > 0 && m["steps"].as_u64().unwrap() < 6_000_000);
-    let events = read_table(&run.join("events"));
+    let events = read_all(&run.join("events"));
     let rows: usize = events.iter().map(|b| b.num_rows()).sum();
     assert_eq!(rows as u64, m["tables"]["events"]["rows"].as_u64().unwrap());
-    assert!(!read_table(&run.join("final_states")).is_empty());
+    assert!(!read_all(&run.join("final_states")).is_empty());
 }
 
 /// A scene whose time step is unstable is refused before it starts (exit 2), and no run

@@ -58,7 +58,8 @@ pub fn parts(dir: &Path) -> Vec<PathBuf> {
     parts
 }
 
-fn read_all(dir: &Path) -> Vec<RecordBatch> {
+/// Every row group of every part of a table, in part order.
+pub fn read_all(dir: &Path) -> Vec<RecordBatch> {
     parts(dir)
         .iter()
         .flat_map(|p| {

@@ -26,15 +26,7 @@ pub fn scratch(name: &str) -> PathBuf {
     dir
 }
 
-/// The Python with duckdb/pyarrow/polars: $SCREENFLOW_PYTHON, or the main crate's .venv.
-pub fn python() -> PathBuf {
-    if let Some(p) = std::env::var_os("SCREENFLOW_PYTHON") {
-        return PathBuf::from(p);
-    }
-    let venv = crate_dir().join(".venv/bin/python");
-    assert!(venv.exists(), "no Python with duckdb: set SCREENFLOW_PYTHON (the main crate's .venv is missing)");
-    venv
-}
+pub use crate::common::python;
 
 pub fn cli(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_screenflow")).arg("pipeline").args(args).output().expect("the binary runs")
