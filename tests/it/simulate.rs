@@ -207,7 +207,7 @@ fn every_bundled_scene_runs() {
 #[test]
 fn sigterm_stops_a_run_cleanly() {
     let run = scratch("simulate-sigterm");
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_screenflow"))
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_screenflow"))
         .args(["simulate", "scenes/pilot-90cm.yaml", "--out", run.to_str().unwrap(), "--threads", "1", "--quiet"])
         .current_dir(repo())
         .stderr(std::process::Stdio::piped())
