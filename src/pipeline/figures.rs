@@ -34,6 +34,22 @@ fn register_font() {
 
 type DrawResult = Result<(), String>;
 
+/// The legend box every figure draws: white, framed, in a corner.
+fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+    font_size: u32,
+) -> DrawResult {
+    chart
+        .configure_series_labels()
+        .position(position)
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .label_font(("sans-serif", font_size))
+        .draw()
+        .map_err(err)
+}
+
 fn err<E: std::fmt::Debug>(e: E) -> String {
     format!("{e:?}")
 }
@@ -311,14 +327,7 @@ fn partition<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &PartitionDat
             .label(label)
             .legend(|(x, y)| Circle::new((x + 12, y), 0, WHITE.filled()));
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 16))
-        .draw()
-        .map_err(err)?;
+    legend(&mut chart, SeriesLabelPosition::UpperLeft, 16)?;
     Ok(())
 }
 
@@ -360,14 +369,7 @@ fn residence<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &ResidenceDat
             )
             .map_err(err)?;
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 16))
-        .draw()
-        .map_err(err)?;
+    legend(&mut chart, SeriesLabelPosition::UpperLeft, 16)?;
     Ok(())
 }
 
@@ -415,14 +417,7 @@ fn rates<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &RatesData, title
             .label(label)
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], color.stroke_width(width)));
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::LowerRight)
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 15))
-        .draw()
-        .map_err(err)?;
+    legend(&mut chart, SeriesLabelPosition::LowerRight, 15)?;
 
     let h_max = d.bins.iter().map(|b| b[6]).fold(0.0f64, f64::max).max(1e-9) * 1.15;
     let h_min = d.bins.iter().map(|b| b[6]).fold(0.0f64, f64::min);
@@ -454,13 +449,6 @@ fn rates<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &RatesData, title
         .map_err(err)?
         .label("hold-up at the end of each bin (fed - passed - discharged - lost)")
         .legend(|(x, y)| PathElement::new([(x, y), (x + 24, y)], BLACK.stroke_width(2)));
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::LowerRight)
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 15))
-        .draw()
-        .map_err(err)?;
+    legend(&mut chart, SeriesLabelPosition::LowerRight, 15)?;
     Ok(())
 }
