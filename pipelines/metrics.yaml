@@ -44,6 +44,11 @@ params:
     type: float
     default: 10.0
     doc: the window lasts at least this many vibration periods
+  noise_sigmas:
+    type: float
+    default: 3.0
+    min: 0.0
+    doc: each steady-window test also allows this many standard deviations of the counting noise of the particles on the deck (docs/pipelines.md)
   batches:
     type: int
     default: 10
@@ -68,6 +73,7 @@ steps:
       holdup_tolerance: $holdup_tolerance
       min_residence_times: $min_residence_times
       min_vibration_periods: $min_vibration_periods
+      noise_sigmas: $noise_sigmas
       batches: $batches
   fates:
     fates:

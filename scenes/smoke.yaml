@@ -1,16 +1,19 @@
-# The smoke run: the pilot screen (scenes/pilot-90cm.yaml) at a twelfth of its feed rate for
-# 1.5 s, so that it finishes in well under a minute on one core and still shows every kind of
-# event (feed, deck_contact, pass, discharge) for several classes. Values marked CHOICE are not stated by the study: they are ours, kept as
-# parameters. Everything else is the study's Table 1 and machine description.
+# The smoke run: the pilot screen (scenes/pilot-90cm.yaml) cut to its first 2 of 6 panels
+# along and fed at a twelfth of its rate for 3 s, so that it finishes in under a minute on one
+# core, shows every kind of event (feed, deck_contact, pass, discharge) for several classes and
+# reaches a steady window that pipelines/metrics.yaml accepts (the short deck keeps the mean
+# residence time near 0.67 s, and the window must last 3 of them). Values marked CHOICE are not
+# stated by the study: they are ours, kept as parameters. Everything else is the study's Table 1
+# and machine description.
 name: smoke
 description: >
-  The pilot screen (6 x 2 panels, 10.5 mm apertures, 4 mm / 25 Hz / 95 degrees) fed at 2 t/h
-  for 1.5 s.
+  The pilot screen's first 2 x 2 panels (10.5 mm apertures, 4 mm / 25 Hz / 95 degrees) fed at
+  2 t/h for 3 s.
 seed: 20261213
 threads: 1
 time:
   dt_s: 5.0e-6                 # study, Table 1
-  duration_s: 1.5              # smoke: long enough for discharge events
+  duration_s: 3.0              # smoke: 0.75 s filling + 3 residence times
 materials:
   rock:
     density_kg_m3: 2700        # study, Table 1
@@ -36,7 +39,7 @@ interactions:
 deck:
   material: polyurethane
   incline_deg: 10              # study
-  panels_along: 6              # study: 6 x 2 panels of 15 x 15 cm
+  panels_along: 2              # smoke: the study's 6 x 2 panels of 15 x 15 cm, cut to 2 along
   panels_across: 2
   panel_length_mm: 150
   panel_width_mm: 150

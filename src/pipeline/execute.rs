@@ -34,25 +34,7 @@ pub fn execute(plan: &Plan) -> Result<Summary, Error> {
     for step in &plan.steps {
         let what = format!("step `{}` ({})", step.name, step.kind.name());
         let result: PolarsResult<StepResult> = match &step.kind {
-            Kind::SteadyState {
-                events,
-                bin_s,
-                tolerance,
-                holdup_tolerance,
-                min_residence_times,
-                min_vibration_periods,
-                batches,
-            } => {
-                let settings = steady_state::Settings {
-                    bin_s: *bin_s,
-                    tolerance: *tolerance,
-                    holdup_tolerance: *holdup_tolerance,
-                    min_residence_times: *min_residence_times,
-                    min_vibration_periods: *min_vibration_periods,
-                    batches: *batches,
-                };
-                steady_state::run(&ctx, events, &settings)
-            }
+            Kind::SteadyState { events, settings } => steady_state::run(&ctx, events, settings),
             Kind::Fates { events, window } => ctx.window(window).and_then(|w| steps::fates::run(&ctx, events, w)),
             Kind::Partition { fates } => steps::partition::run(&ctx, fates),
             Kind::Efficiency { events, window, cut_size_mm, cut_source } => {

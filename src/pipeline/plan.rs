@@ -17,6 +17,7 @@ use super::spec::{
     FigureFormat, FigureSpec, Interpolation, PipelineSpec, StepSpec, TableFormat, WindowSpec, is_identifier,
 };
 use super::steps;
+use super::steps::steady_state;
 
 /// The window a step counts events in.
 #[derive(Debug, Clone, PartialEq)]
@@ -33,40 +34,13 @@ pub enum WindowRef {
 /// A step with its parameters resolved to values.
 #[derive(Debug, Clone)]
 pub enum Kind {
-    SteadyState {
-        events: String,
-        bin_s: f64,
-        tolerance: f64,
-        holdup_tolerance: f64,
-        min_residence_times: f64,
-        min_vibration_periods: f64,
-        batches: u32,
-    },
-    Fates {
-        events: String,
-        window: WindowRef,
-    },
-    Partition {
-        fates: String,
-    },
-    Efficiency {
-        events: String,
-        window: WindowRef,
-        cut_size_mm: f64,
-        cut_source: String,
-    },
-    CutPoints {
-        partition: String,
-        interpolation: Interpolation,
-    },
-    ResidenceTime {
-        events: String,
-        window: WindowRef,
-        histogram_bin_s: f64,
-    },
-    Sql {
-        query: String,
-    },
+    SteadyState { events: String, settings: steady_state::Settings },
+    Fates { events: String, window: WindowRef },
+    Partition { fates: String },
+    Efficiency { events: String, window: WindowRef, cut_size_mm: f64, cut_source: String },
+    CutPoints { partition: String, interpolation: Interpolation },
+    ResidenceTime { events: String, window: WindowRef, histogram_bin_s: f64 },
+    Sql { query: String },
 }
 
 impl Kind {
@@ -90,21 +64,14 @@ impl Kind {
         };
         let kv = |k: &str, v: String| (k.to_string(), v);
         match self {
-            Kind::SteadyState {
-                bin_s,
-                tolerance,
-                holdup_tolerance,
-                min_residence_times,
-                min_vibration_periods,
-                batches,
-                ..
-            } => vec![
-                kv("bin_s", bin_s.to_string()),
-                kv("tolerance", tolerance.to_string()),
-                kv("holdup_tolerance", holdup_tolerance.to_string()),
-                kv("min_residence_times", min_residence_times.to_string()),
-                kv("min_vibration_periods", min_vibration_periods.to_string()),
-                kv("batches", batches.to_string()),
+            Kind::SteadyState { settings: s, .. } => vec![
+                kv("bin_s", s.bin_s.to_string()),
+                kv("tolerance", s.tolerance.to_string()),
+                kv("holdup_tolerance", s.holdup_tolerance.to_string()),
+                kv("min_residence_times", s.min_residence_times.to_string()),
+                kv("min_vibration_periods", s.min_vibration_periods.to_string()),
+                kv("noise_sigmas", s.noise_sigmas.to_string()),
+                kv("batches", s.batches.to_string()),
             ],
             Kind::Fates { window: w, .. } => vec![kv("window", window(w))],
             Kind::Partition { .. } => vec![],
@@ -538,6 +505,16 @@ fn resolve_step(
                 Some(v) => num!("min_vibration_periods", v),
                 None => 10.0,
             };
+            let noise_sigmas: f64 = match &s.noise_sigmas {
+                Some(v) => num!("noise_sigmas", v),
+                None => 0.0,
+            };
+            if !(noise_sigmas >= 0.0 && noise_sigmas.is_finite()) {
+                p.err(
+                    &format!("{path}.noise_sigmas"),
+                    format!("a number of standard deviations >= 0, not {noise_sigmas}"),
+                );
+            }
             let batches: u64 = num!("batches", &s.batches);
             if !(2..=100_000).contains(&batches) {
                 p.err(
@@ -547,12 +524,15 @@ fn resolve_step(
             }
             Kind::SteadyState {
                 events: s.events.clone(),
-                bin_s,
-                tolerance,
-                holdup_tolerance,
-                min_residence_times,
-                min_vibration_periods,
-                batches: batches as u32,
+                settings: steady_state::Settings {
+                    bin_s,
+                    tolerance,
+                    holdup_tolerance,
+                    min_residence_times,
+                    min_vibration_periods,
+                    noise_sigmas,
+                    batches: batches as u32,
+                },
             }
         }
         StepSpec::Fates(s) => {

@@ -407,6 +407,10 @@ pub struct SteadyStateSpec {
     /// The window must last at least this many vibration periods (from the manifest).
     #[serde(default)]
     pub min_vibration_periods: Option<Param<f64>>,
+    /// Counting-noise allowance of every test, in standard deviations of the Poisson noise of
+    /// the particles on the deck (docs/pipelines.md); 0 (the default) = the relative tolerances only.
+    #[serde(default)]
+    pub noise_sigmas: Option<Param<f64>>,
     /// Number of equal batches the window is split into for the error bars (batch means).
     pub batches: Param<u64>,
 }

@@ -18,6 +18,18 @@
 //! 3. the window lasts at least min_residence_times * tau, tau = mean H / feed rate (Little's
 //!    law), and at least min_vibration_periods / f (when the manifest gives f).
 //!
+//! A run has whole particles: a class of 26.6 mm rock carries a handful of particles on the deck
+//! at a time, so its out - in over a window (= its hold-up at the start minus at the end) moves
+//! by a particle's mass however steady the screen is. Each test therefore allows the larger of
+//! its relative tolerance and `noise_sigmas` standard deviations of that counting noise, taking
+//! the number of particles on the deck as Poisson (compound Poisson in mass: var H_c = q_c mean H_c,
+//! q_c = sum m^2 / sum m over the class's feed events, the mass-weighted particle mass):
+//! - class balance: sigma = sqrt(2 q_c mean H_c) (the hold-up at two instants);
+//! - hold-up start: sigma = sqrt(sum_c q_c mean H_c);
+//! - hold-up drift: that sigma times sqrt(2 / n), n = half the window over tau, at least 1 (the
+//!   half-window means average n roughly independent hold-ups).
+//! `noise_sigmas: 0` gives the bare relative tolerances.
+//!
 //! The earliest such start gives the longest window, hence the smallest error bars.
 
 use polars::prelude::*;
@@ -44,24 +56,32 @@ pub fn schema() -> Schema {
     ])
 }
 
+#[derive(Debug, Clone, PartialEq)]
 pub struct Settings {
     pub bin_s: f64,
     pub tolerance: f64,
     pub holdup_tolerance: f64,
     pub min_residence_times: f64,
     pub min_vibration_periods: f64,
+    /// Counting-noise allowance in standard deviations (module docs); 0 = none.
+    pub noise_sigmas: f64,
     pub batches: u32,
 }
 
-/// How well a candidate window meets each criterion (ratios to their tolerance: <= 1 passes).
+/// How well a candidate window meets each criterion. Deviations are relative to the mean
+/// (class inflow, or mean hold-up); each has its allowance (the larger of the relative tolerance
+/// and the counting noise), and a ratio deviation / allowance <= 1 passes.
 #[derive(Debug, Clone)]
 struct Candidate {
     start_bin: usize,
-    /// Largest |out - in| / in over the classes, and its class index.
+    /// |out - in| / in of the class with the largest ratio to its allowance, and that class.
     imbalance: f64,
+    imbalance_allowed: f64,
     worst_class: usize,
     start_deviation: f64,
     drift: f64,
+    start_allowed: f64,
+    drift_allowed: f64,
     length_s: f64,
     min_length_s: f64,
     mean_holdup_kg: f64,
@@ -69,11 +89,22 @@ struct Candidate {
 }
 
 impl Candidate {
-    fn score(&self, s: &Settings) -> f64 {
-        (self.imbalance / s.tolerance)
-            .max(self.start_deviation / s.holdup_tolerance)
-            .max(self.drift / s.holdup_tolerance)
+    fn score(&self) -> f64 {
+        (self.imbalance / self.imbalance_allowed)
+            .max(self.start_deviation / self.start_allowed)
+            .max(self.drift / self.drift_allowed)
             .max(self.min_length_s / self.length_s)
+    }
+}
+
+/// a / b, with 0 / 0 = 0 (nothing to allow, nothing off) and x / 0 = infinity.
+fn ratio(a: f64, b: f64) -> f64 {
+    if a == 0.0 {
+        0.0
+    } else if b > 0.0 {
+        a / b
+    } else {
+        f64::INFINITY
     }
 }
 
@@ -102,6 +133,27 @@ pub fn run(ctx: &Ctx, events: &str, s: &Settings) -> PolarsResult<StepResult> {
     let n_classes = classes.len();
     let class_index: std::collections::HashMap<u16, usize> =
         classes.iter().enumerate().map(|(i, (c, _))| (*c, i)).collect();
+
+    // The mass-weighted particle mass q_c = sum m^2 / sum m of each class's feed.
+    let q_frame = ev
+        .clone()
+        .filter(is_event("feed"))
+        .group_by([col("size_class")])
+        .agg([(col("mass_kg") * col("mass_kg")).sum().alias("m2"), col("mass_kg").sum().alias("m")])
+        .collect()?;
+    let mut q = vec![0.0f64; n_classes];
+    {
+        let cls = q_frame.column("size_class")?.u16()?;
+        let (m2, m) = (super::f64_values(&q_frame, "m2")?, super::f64_values(&q_frame, "m")?);
+        for row in 0..q_frame.height() {
+            if let (Some(c), Some(m2), Some(m)) = (cls.get(row), m2[row], m[row])
+                && let Some(&ci) = class_index.get(&c)
+                && m > 0.0
+            {
+                q[ci] = m2 / m;
+            }
+        }
+    }
 
     // Mass per (bin, class, kind), aggregated by polars.
     let binned = ev
@@ -162,11 +214,24 @@ pub fn run(ctx: &Ctx, events: &str, s: &Settings) -> PolarsResult<StepResult> {
             suffix_out[b * n_classes + c] = suffix_out[(b + 1) * n_classes + c] + out(at(b, c));
         }
     }
-    // Prefix sums of the hold-up at bin ends, for the half-window means.
+    // Prefix sums of the hold-up at bin ends, for the half-window means; per class for the
+    // counting noise.
     let mut prefix_h = vec![0.0f64; n_bins + 2];
     for k in 1..=n_bins {
         prefix_h[k + 1] = prefix_h[k] + holdup[k];
     }
+    let mut prefix_hc = vec![0.0f64; (n_bins + 1) * n_classes];
+    for b in 0..n_bins {
+        for c in 0..n_classes {
+            prefix_hc[(b + 1) * n_classes + c] = prefix_hc[b * n_classes + c] + holdup_class[b * n_classes + c];
+        }
+    }
+    // Mean hold-up of class c at the ends of bins k..n (never below 0: a class can be momentarily
+    // "negative" only through events made elsewhere).
+    let mean_hc = |k: usize, c: usize| -> f64 {
+        let bins = (n_bins - k) as f64;
+        ((prefix_hc[n_bins * n_classes + c] - prefix_hc[k * n_classes + c]) / bins).max(0.0)
+    };
     let mean_h = |from: usize, to: usize| -> f64 {
         // mean of holdup[from..=to-1+1]: the hold-up at the ends of bins from..to
         if to <= from { f64::NAN } else { (prefix_h[to + 1] - prefix_h[from + 1]) / (to - from) as f64 }
@@ -177,20 +242,22 @@ pub fn run(ctx: &Ctx, events: &str, s: &Settings) -> PolarsResult<StepResult> {
     for k in 0..n_bins.saturating_sub(1) {
         let bins = n_bins - k;
         let length_s = bins as f64 * s.bin_s;
-        let mut imbalance: f64 = 0.0;
-        let mut worst_class = 0;
+        let (mut imbalance, mut imbalance_allowed, mut worst_class) = (0.0, s.tolerance, 0);
         let mut in_total = 0.0;
+        let mut holdup_variance = 0.0;
         for c in 0..n_classes {
             let i = suffix_in[k * n_classes + c];
             let o = suffix_out[k * n_classes + c];
             in_total += i;
+            let variance_c = q[c] * mean_hc(k, c);
+            holdup_variance += variance_c;
             if i == 0.0 && o == 0.0 {
                 continue; // an empty class carries no mass
             }
-            let r = if i > 0.0 { (o - i).abs() / i } else { f64::INFINITY };
-            if r > imbalance {
-                imbalance = r;
-                worst_class = c;
+            let relative = ratio((o - i).abs(), i);
+            let allowed = s.tolerance.max(ratio(s.noise_sigmas * (2.0 * variance_c).sqrt(), i));
+            if ratio(relative, allowed) > ratio(imbalance, imbalance_allowed) {
+                (imbalance, imbalance_allowed, worst_class) = (relative, allowed, c);
             }
         }
         if in_total <= 0.0 {
@@ -207,21 +274,28 @@ pub fn run(ctx: &Ctx, events: &str, s: &Settings) -> PolarsResult<StepResult> {
             (f64::INFINITY, f64::INFINITY)
         };
         let residence_s = h_all / (in_total / length_s);
+        let holdup_sigma = holdup_variance.sqrt() / h_all;
+        let independent = (0.5 * length_s / residence_s).max(1.0);
+        let start_allowed = s.holdup_tolerance.max(s.noise_sigmas * holdup_sigma);
+        let drift_allowed = s.holdup_tolerance.max(s.noise_sigmas * holdup_sigma * (2.0 / independent).sqrt());
         let min_length_s =
             (s.min_residence_times * residence_s).max(period_s.map_or(0.0, |p| s.min_vibration_periods * p));
         candidates.push(Candidate {
             start_bin: k,
             imbalance,
+            imbalance_allowed,
             worst_class,
             start_deviation,
             drift,
+            start_allowed: if start_allowed.is_finite() { start_allowed } else { s.holdup_tolerance },
+            drift_allowed: if drift_allowed.is_finite() { drift_allowed } else { s.holdup_tolerance },
             length_s,
             min_length_s,
             mean_holdup_kg: h_all,
             residence_s,
         });
     }
-    let chosen = candidates.iter().find(|c| c.score(s) <= 1.0).cloned();
+    let chosen = candidates.iter().find(|c| c.score() <= 1.0).cloned();
     let window = chosen.as_ref().map(|c| Window {
         start_s: c.start_bin as f64 * s.bin_s,
         end_s: n_bins as f64 * s.bin_s,
@@ -269,10 +343,13 @@ pub fn run(ctx: &Ctx, events: &str, s: &Settings) -> PolarsResult<StepResult> {
         json!({
             "start_s": c.start_bin as f64 * s.bin_s,
             "max_class_imbalance": finite(c.imbalance),
+            "max_class_imbalance_allowed": finite(c.imbalance_allowed),
             "worst_class": classes.get(c.worst_class).map(|x| x.0),
             "worst_class_size_mm": classes.get(c.worst_class).map(|x| x.1),
             "holdup_start_deviation": finite(c.start_deviation),
+            "holdup_start_deviation_allowed": finite(c.start_allowed),
             "holdup_drift": finite(c.drift),
+            "holdup_drift_allowed": finite(c.drift_allowed),
             "mean_holdup_kg": finite(c.mean_holdup_kg),
             "mean_residence_s": finite(c.residence_s),
             "length_s": c.length_s,
@@ -283,13 +360,14 @@ pub fn run(ctx: &Ctx, events: &str, s: &Settings) -> PolarsResult<StepResult> {
     info.insert("method".into(), json!(METHOD));
     info.insert(
         "method_description".into(),
-        json!("earliest bin edge t_k such that over [t_k, end): |out_c - in_c| <= tolerance * in_c for every class carrying mass (out = pass + discharge + lost); |H(t_k) - mean H| and |mean H(2nd half) - mean H(1st half)| <= holdup_tolerance * mean H, H = hold-up on the deck; length >= max(min_residence_times * mean H / feed rate, min_vibration_periods / f)"),
+        json!("earliest bin edge t_k such that over [t_k, end): |out_c - in_c| <= max(tolerance * in_c, noise_sigmas * sqrt(2 q_c mean H_c)) for every class carrying mass (out = pass + discharge + lost, q_c = sum m^2 / sum m of its feed); |H(t_k) - mean H| <= max(holdup_tolerance * mean H, noise_sigmas * sigma_H) and |mean H(2nd half) - mean H(1st half)| <= max(holdup_tolerance * mean H, noise_sigmas * sigma_H * sqrt(2 / n)), H = hold-up on the deck, sigma_H = sqrt(sum_c q_c mean H_c), n = max(1, length / 2 / residence time); length >= max(min_residence_times * mean H / feed rate, min_vibration_periods / f)"),
     );
     info.insert("bin_s".into(), json!(s.bin_s));
     info.insert("tolerance".into(), json!(s.tolerance));
     info.insert("holdup_tolerance".into(), json!(s.holdup_tolerance));
     info.insert("min_residence_times".into(), json!(s.min_residence_times));
     info.insert("min_vibration_periods".into(), json!(s.min_vibration_periods));
+    info.insert("noise_sigmas".into(), json!(s.noise_sigmas));
     info.insert("vibration_period_s".into(), json!(period_s));
     info.insert("batches".into(), json!(s.batches));
     info.insert("data_end_s".into(), json!(data_end_s));
@@ -303,7 +381,7 @@ pub fn run(ctx: &Ctx, events: &str, s: &Settings) -> PolarsResult<StepResult> {
         None
     } else {
         let end = n_bins as f64 * s.bin_s;
-        Some(match candidates.iter().min_by(|a, b| a.score(s).total_cmp(&b.score(s))) {
+        Some(match candidates.iter().min_by(|a, b| a.score().total_cmp(&b.score())) {
             None => format!(
                 "no steady window: the events give {n_bins} complete bins of {} s with feed before {end} s; nothing to balance",
                 s.bin_s
@@ -311,21 +389,23 @@ pub fn run(ctx: &Ctx, events: &str, s: &Settings) -> PolarsResult<StepResult> {
             Some(best) => {
                 info.insert("best_candidate".into(), describe(best));
                 let mut why = Vec::new();
-                if best.imbalance > s.tolerance {
+                let pct = |x: f64| (x * 1000.0).round() / 10.0;
+                if best.imbalance > best.imbalance_allowed {
                     let (c, size) = classes[best.worst_class];
                     why.push(format!(
                         "class {c} ({} mm) has outflow {:.1} % off its inflow (tolerance {} %)",
                         (size * 1e6).round() / 1e6,
                         best.imbalance * 100.0,
-                        s.tolerance * 100.0
+                        pct(best.imbalance_allowed)
                     ));
                 }
-                if best.start_deviation > s.holdup_tolerance || best.drift > s.holdup_tolerance {
+                if best.start_deviation > best.start_allowed || best.drift > best.drift_allowed {
                     why.push(format!(
-                        "the hold-up is not stationary (start {:.1} % off its mean, drift {:.1} %; tolerance {} %)",
+                        "the hold-up is not stationary (start {:.1} % off its mean, tolerance {} %; drift {:.1} %, tolerance {} %)",
                         best.start_deviation * 100.0,
+                        pct(best.start_allowed),
                         best.drift * 100.0,
-                        s.holdup_tolerance * 100.0
+                        pct(best.drift_allowed)
                     ));
                 }
                 if best.min_length_s > best.length_s {

@@ -50,7 +50,14 @@ fn metrics_run_on_events_written_by_another_tool() {
     assert_eq!(err.exit_code(), 2);
     assert!(err.to_string().contains("has no deck"), "{err}");
 
-    run_pipeline(&metrics_yaml(), &run, &out, &[("cut_size_mm", "10"), ("holdup_tolerance", "0.01")]).unwrap();
+    // noise_sigmas 0: a periodic stream, no counting noise (see metrics.rs).
+    run_pipeline(
+        &metrics_yaml(),
+        &run,
+        &out,
+        &[("cut_size_mm", "10"), ("holdup_tolerance", "0.01"), ("noise_sigmas", "0")],
+    )
+    .unwrap();
     let s = read_json(&out.join("summary.json"));
     // f = 0.5; oversize per cycle of 10: 3 fine + 10 coarse -> c = 10/13;
     // E = (10/13 - 1/2) / ((10/13)(1/2)) = (7/26) / (10/26) = 0.7 = 7 fines passed of 10.

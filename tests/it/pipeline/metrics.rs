@@ -14,12 +14,16 @@ use crate::pipeline::common::*;
 
 const TOL: f64 = 1e-12;
 
+/// metrics.yaml on a synthetic screen. Its streams are periodic, not random: no counting noise,
+/// so `noise_sigmas=0` and the relative tolerances alone decide the window the tests expect
+/// (`counting_noise_allowance_by_hand` tests the allowance).
 fn metrics_on(screen: &Screen, name: &str, set: &[(&str, &str)]) -> (std::path::PathBuf, Value) {
     let dir = scratch(name);
     let run = dir.join("run");
     screen.build().write(&run, 3);
     let out = dir.join("metrics");
-    let summary = run_pipeline(&metrics_yaml(), &run, &out, set).unwrap_or_else(|e| panic!("{e}"));
+    let set: Vec<(&str, &str)> = [("noise_sigmas", "0")].into_iter().chain(set.iter().copied()).collect();
+    let summary = run_pipeline(&metrics_yaml(), &run, &out, &set).unwrap_or_else(|e| panic!("{e}"));
     let value = read_json(&out.join("summary.json"));
     assert_eq!(summary.summary.as_ref().map(|s| &s["steady_window_s"]), Some(&value["steady_window_s"]));
     (out, value)
@@ -264,7 +268,7 @@ fn an_empty_class_is_listed_with_zeros_and_nulls() {
     built.sizes_mm.push(40.0); // class 6 in the manifest, never fed
     built.write(&run, 2);
     let out = dir.join("metrics");
-    run_pipeline(&metrics_yaml(), &run, &out, &[("holdup_tolerance", "0.01")]).unwrap();
+    run_pipeline(&metrics_yaml(), &run, &out, &[("holdup_tolerance", "0.01"), ("noise_sigmas", "0")]).unwrap();
     let s = read_json(&out.join("summary.json"));
     let fates = table(&out, "fates");
     assert_eq!(fates.height(), 7);
@@ -306,11 +310,53 @@ fn no_steady_window_fails_with_a_clear_message_and_no_summary() {
     assert_eq!(err.exit_code(), 1);
     let msg = err.to_string();
     assert!(msg.contains("step `steady_state` (steady_state): no steady window"), "{msg}");
-    assert!(msg.contains("class 0 (5 mm) has outflow") && msg.contains("off its inflow (tolerance 5 %)"), "{msg}");
+    // With metrics.yaml's counting-noise allowance (3 sigma) the accumulation is still far out.
+    assert!(msg.contains("class 0 (5 mm) has outflow") && msg.contains("off its inflow (tolerance "), "{msg}");
     assert!(!out.join("summary.json").exists(), "a failed run leaves no summary.json");
     assert!(!out.join("fates.parquet").exists(), "no step after the failing one ran");
     assert!(out.join("steady_state.parquet").exists());
     assert!(out.join("figures/mass_rates.png").exists());
+}
+
+/// The counting-noise allowance (docs/pipelines.md) by hand. One class of m = 2 g fed at 40/s at
+/// t = (j + 1/2) / 40 until 6 s, each particle passing 0.5 s after its feed: at the bin edges
+/// (0.25 s) the deck holds 0, 10 and from 0.5 s on 20 particles, so q = m, mean H = 20 m and the
+/// residence time is 0.5 s. With noise_sigmas = 3 the start test allows 3 sqrt(m 20 m) / (20 m)
+/// = 3 / sqrt(20) = 0.671, which admits the edge 0.25 s (H = 10 m, 50 % off the mean); there
+/// in = 230 particles, out = 220 (feeds before 5.5 s), the class allowance 3 sqrt(2 m 20 m) /
+/// (230 m) = 3 sqrt(40) / 230, and the drift allowance 3 / sqrt(20) sqrt(2 / n), n = 5.75 s / 2
+/// / 0.5 s. Without the allowance the window starts at 0.5 s, where in = out = 220.
+#[test]
+fn counting_noise_allowance_by_hand() {
+    let dir = scratch("noise_allowance");
+    let run = dir.join("run");
+    let mut b = RunBuilder::new(&[5.0]);
+    b.simulated_time_s = 6.5;
+    b.feed_stop_s = Some(6.0);
+    for j in 0..240u64 {
+        let t = (j as f64 + 0.5) / 40.0;
+        b.particle(0, 2e-3, t, Some(t + 0.01), Fate::Pass, t + 0.5);
+    }
+    b.write(&run, 1);
+
+    let out = dir.join("noise3");
+    run_pipeline(&metrics_yaml(), &run, &out, &[("noise_sigmas", "3")]).unwrap_or_else(|e| panic!("{e}"));
+    let s = read_json(&out.join("summary.json"));
+    assert_eq!(s["steady_window_s"], serde_json::json!([0.25, 6.0]));
+    let w = &s["steady_state"]["at_window"];
+    assert_close(num(w, "max_class_imbalance"), 10.0 / 230.0, TOL, "imbalance");
+    assert_close(num(w, "max_class_imbalance_allowed"), 3.0 * 40f64.sqrt() / 230.0, TOL, "class allowance");
+    assert_close(num(w, "holdup_start_deviation"), 0.5, TOL, "start deviation");
+    assert_close(num(w, "holdup_start_deviation_allowed"), 3.0 / 20f64.sqrt(), TOL, "start allowance");
+    let n = 5.75 / 2.0 / 0.5;
+    assert_close(num(w, "holdup_drift_allowed"), 3.0 / 20f64.sqrt() * (2.0 / n as f64).sqrt(), TOL, "drift allowance");
+    assert_close(num(w, "mean_residence_s"), 0.5, TOL, "residence");
+
+    let out = dir.join("noise0");
+    run_pipeline(&metrics_yaml(), &run, &out, &[("noise_sigmas", "0")]).unwrap_or_else(|e| panic!("{e}"));
+    let s = read_json(&out.join("summary.json"));
+    assert_eq!(s["steady_window_s"], serde_json::json!([0.5, 6.0]));
+    assert_eq!(num(&s["steady_state"]["at_window"], "max_class_imbalance"), 0.0);
 }
 
 /// Residence times with known moments: one class discharged after 1.05 + 0.1 (j mod 5) s, one

@@ -7,3 +7,4 @@ mod duckdb;
 mod elsewhere;
 mod metrics;
 mod schema;
+mod smoke;
