@@ -16,7 +16,7 @@ use polars::prelude::*;
 use serde_json::{Map, Value, json};
 
 use super::plan::PlannedSummary;
-use super::steps::{Ctx, f64_at, f64_values};
+use super::steps::{Ctx, batch_sum_se, f64_at, f64_values};
 
 fn num(v: Option<f64>) -> Value {
     match v {
@@ -151,19 +151,41 @@ pub fn build(ctx: &Ctx, spec: &PlannedSummary, header: Map<String, Value>) -> Po
         let ids: Vec<Option<u16>> = t.column("size_class")?.u16()?.iter().collect();
         let cols = ["fed_mass_kg", "passed_mass_kg", "discharged_mass_kg", "lost_mass_kg"];
         let values: Vec<Vec<Option<f64>>> = cols.iter().map(|c| f64_values(t, c)).collect::<PolarsResult<_>>()?;
+        // Batch totals per (class, column) and per column over all classes, for the se of a sum.
+        let b = &ctx.result(step).tables[1].1;
+        let b_ids: Vec<Option<u16>> = b.column("size_class")?.u16()?.iter().collect();
+        let b_batch: Vec<Option<u32>> = b.column("batch")?.u32()?.iter().collect();
+        let b_values: Vec<Vec<Option<f64>>> = cols.iter().map(|c| f64_values(b, c)).collect::<PolarsResult<_>>()?;
+        let n_batches = b_batch.iter().flatten().max().map_or(0, |m| *m as usize + 1);
+        let mut by_class: std::collections::HashMap<u16, Vec<[f64; 4]>> = Default::default();
+        let mut all = vec![[0.0f64; 4]; n_batches];
+        for (r, (id, batch)) in b_ids.iter().zip(&b_batch).enumerate() {
+            let (Some(id), Some(batch)) = (id, batch) else { continue };
+            let row = &mut by_class.entry(*id).or_insert_with(|| vec![[0.0; 4]; n_batches])[*batch as usize];
+            for j in 0..4 {
+                row[j] += b_values[j][r].unwrap_or(0.0);
+                all[*batch as usize][j] += b_values[j][r].unwrap_or(0.0);
+            }
+        }
+        let se_of = |rows: Option<&Vec<[f64; 4]>>, j: usize| {
+            num(rows.and_then(|rows| batch_sum_se(&rows.iter().map(|r| r[j]).collect::<Vec<_>>())))
+        };
         let mut totals = [0.0f64; 4];
         for (i, id) in ids.iter().enumerate() {
             if let Some(k) = id.and_then(|id| find(&mut classes, id)) {
                 for (j, c) in cols.iter().enumerate() {
                     classes[k].insert((*c).into(), num(values[j][i]));
+                    classes[k].insert(format!("{c}_se"), se_of(id.and_then(|id| by_class.get(&id)), j));
                     totals[j] += values[j][i].unwrap_or(0.0);
                 }
             }
         }
-        s.insert(
-            "mass_in_window_kg".into(),
-            json!({"fed": totals[0], "passed": totals[1], "discharged": totals[2], "lost": totals[3]}),
-        );
+        let mut window_masses = Map::new();
+        for (j, key) in ["fed", "passed", "discharged", "lost"].iter().enumerate() {
+            window_masses.insert((*key).into(), json!(totals[j]));
+            window_masses.insert(format!("{key}_se"), se_of(Some(&all), j));
+        }
+        s.insert("mass_in_window_kg".into(), Value::Object(window_masses));
     }
     s.insert("classes".into(), Value::Array(classes.into_iter().map(Value::Object).collect()));
 

@@ -16,7 +16,7 @@
 use polars::prelude::*;
 use serde_json::json;
 
-use super::{Ctx, StepResult, Window, batch_se, f64_at, f64_values, is_event, mass_where, mean_sd};
+use super::{Ctx, StepResult, Window, batch_se, batch_sum_se, f64_at, f64_values, is_event, mass_where};
 
 /// Relative slack of the size comparison.
 pub const SIZE_EPS: f64 = 1e-9;
@@ -114,8 +114,7 @@ pub fn run(ctx: &Ctx, events: &str, w: Window, cut_size_mm: f64, cut_source: &st
     let f_se = batch_se(&finite("feed_coarse_fraction")?);
     let c_se = batch_se(&finite("oversize_coarse_fraction")?);
     let under_b: Vec<f64> = f64_values(&batches, "undersize_mass_kg")?.into_iter().map(|v| v.unwrap_or(0.0)).collect();
-    let (_, under_sd, nb) = mean_sd(&under_b);
-    let under_se = under_sd.map(|sd| sd * (nb as f64).sqrt());
+    let under_se = batch_sum_se(&under_b);
 
     let reason = match (e, r) {
         (Some(_), Some(_)) => None,

@@ -194,6 +194,13 @@ pub fn batch_se(values: &[f64]) -> Option<f64> {
     sd.map(|s| s / (n as f64).sqrt())
 }
 
+/// Standard error of a total over the window from its batch values: sqrt(B) sd (the window's
+/// total is the sum of B batch totals; None with fewer than 2 batches).
+pub fn batch_sum_se(values: &[f64]) -> Option<f64> {
+    let (_, sd, n) = mean_sd(values);
+    sd.map(|s| s * (n as f64).sqrt())
+}
+
 /// The tables a step of `kind` named `name` makes.
 pub fn table_names(name: &str, kind: &str) -> Vec<String> {
     let extra: &[&str] = match kind {

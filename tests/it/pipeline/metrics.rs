@@ -460,6 +460,15 @@ fn batch_means_standard_errors_by_hand() {
     // Partition of the fine class 12 / 40 = 0.3, batches 0.2, 0.4, 0.2, 0.4: same se.
     assert_close(s["classes"][0]["partition_oversize"].as_f64().unwrap(), 0.3, TOL, "P");
     assert_close(s["classes"][0]["partition_oversize_se"].as_f64().unwrap(), se, TOL, "se(P)");
+    // Masses in the window, sums over batches: fed 10 g in every batch (se 0); the fine class's
+    // passed 8, 6, 8, 6 g and all discharged 12, 14, 12, 14 g (se 2 sqrt(4/3) g as above).
+    let sum_se = 2.0 * (4.0f64 / 3.0).sqrt() * 1e-3;
+    let class0 = &s["classes"][0];
+    assert_close(num(class0, "fed_mass_kg_se"), 0.0, TOL, "se(fed mass)");
+    assert_close(num(class0, "passed_mass_kg"), 0.028, TOL, "passed mass");
+    assert_close(num(class0, "passed_mass_kg_se"), sum_se, TOL, "se(passed mass)");
+    assert_close(num(&s["mass_in_window_kg"], "discharged"), 0.052, TOL, "discharged mass");
+    assert_close(num(&s["mass_in_window_kg"], "discharged_se"), sum_se, TOL, "se(discharged mass)");
     // Window for a relative se of 1 %: 4 s * (se / (0.01 * 0.7))^2.
     let need = 4.0 * (se / 0.007).powi(2);
     assert_close(s["precision"]["required_window_s"]["efficiency"].as_f64().unwrap(), need, 1e-9, "required window");
