@@ -34,7 +34,7 @@ use crate::particle::{ParticleInit, ParticleSet};
 use crate::wall::{Wall, WallContact, WallShape};
 
 /// Particles per chunk of the per-particle passes (fixed: results do not depend on it).
-const PCHUNK: usize = 512;
+pub(crate) const PCHUNK: usize = 512;
 /// Fewest pairs for which the pair phases run in parallel (below, a step is too short for
 /// the synchronisation to pay: bed-small, 2,000 spheres, runs no faster on 2 threads).
 const PAR_MIN_PAIRS: usize = 16_384;
@@ -104,27 +104,27 @@ pub struct WallState {
 /// Per chunk of PCHUNK particles: the chunk's wall-contact history (sorted by wall, particle,
 /// feature) and scratch space.
 #[derive(Default)]
-struct ChunkScratch {
+pub(crate) struct ChunkScratch {
     contacts: Vec<WallContact>,
-    hist: Vec<WallState>,
+    pub(crate) hist: Vec<WallState>,
     new_hist: Vec<WallState>,
     max_d2: f64,
 }
 
 #[derive(Default)]
-struct Neighbors {
+pub(crate) struct Neighbors {
     grid: MultiLevelGrid,
-    list: PairList,
-    x_build: Vec<DVec3>,
-    perm: Vec<u32>,
-    inv: Vec<u32>,
+    pub(crate) list: PairList,
+    pub(crate) x_build: Vec<DVec3>,
+    pub(crate) perm: Vec<u32>,
+    pub(crate) inv: Vec<u32>,
     perm2: Vec<u32>,
-    blocks: Blocks,
-    block_of: Vec<u16>,
-    carried: Vec<Carried>,
+    pub(crate) blocks: Blocks,
+    pub(crate) block_of: Vec<u16>,
+    pub(crate) carried: Vec<Carried>,
     /// The list matches the particles (no add/remove since the last build).
-    valid: bool,
-    builds: u64,
+    pub(crate) valid: bool,
+    pub(crate) builds: u64,
 }
 
 /// Counts and extremes of the current contacts (see [`World::contact_stats`]).
@@ -152,21 +152,22 @@ pub struct StageTimes {
 }
 
 /// A DEM world of spheres.
+// The state fields are crate-visible for `crate::snapshot` (save and restore).
 pub struct World {
     times: StageTimes,
     cfg: WorldConfig,
     materials: MaterialTable,
-    particles: ParticleSet,
-    walls: Vec<Wall>,
-    nb: Neighbors,
-    scratch: Vec<ChunkScratch>,
-    step: u64,
-    forces_ready: bool,
+    pub(crate) particles: ParticleSet,
+    pub(crate) walls: Vec<Wall>,
+    pub(crate) nb: Neighbors,
+    pub(crate) scratch: Vec<ChunkScratch>,
+    pub(crate) step: u64,
+    pub(crate) forces_ready: bool,
     shifts: [DVec3; 9],
     fric: bool,
     roll: u8,
     simd: bool,
-    forces_zeroed: bool,
+    pub(crate) forces_zeroed: bool,
 }
 
 impl World {

@@ -8,5 +8,6 @@ mod friction;
 mod impact;
 mod neighbor;
 mod resting;
+mod snapshot;
 mod wall;
 mod walls;
