@@ -6,10 +6,12 @@
 //! the same events on 1 or 2 threads.
 
 pub mod check;
+pub mod checkpoint;
 pub mod cli;
 pub mod clump;
 pub mod deck;
 pub mod error;
+pub mod fault;
 pub mod feed;
 pub mod output;
 pub mod pipeline;

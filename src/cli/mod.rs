@@ -23,12 +23,18 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Run a scene and stream its tables into a run directory.
+    /// Run a scene and stream its tables into a run directory, or resume an interrupted run.
+    #[command(group(clap::ArgGroup::new("target").required(true).args(["out", "resume"])))]
     Simulate {
-        scene: PathBuf,
+        /// The scene (optional with --resume: the run keeps its scene; given, it must be that one).
+        #[arg(required_unless_present = "resume")]
+        scene: Option<PathBuf>,
         /// The run directory to create.
         #[arg(long)]
-        out: PathBuf,
+        out: Option<PathBuf>,
+        /// Continue the run in this directory from its newest valid checkpoint.
+        #[arg(long, value_name = "RUN_DIR", conflicts_with_all = ["out", "overwrite"])]
+        resume: Option<PathBuf>,
         /// Worker threads (overrides the scene's `threads`).
         #[arg(long)]
         threads: Option<u32>,
@@ -90,9 +96,11 @@ pub fn run(args: impl IntoIterator<Item = OsString>) -> i32 {
         }
     };
     let result = match cli.command {
-        Command::Simulate { scene, out, threads, quiet, overwrite } => {
-            simulate::run(&scene, &out, threads, quiet, overwrite)
-        }
+        Command::Simulate { scene, out, resume, threads, quiet, overwrite } => match (scene, out, resume) {
+            (scene, _, Some(run_dir)) => simulate::resume(&run_dir, scene.as_deref(), threads, quiet),
+            (Some(scene), Some(out), None) => simulate::run(&scene, &out, threads, quiet, overwrite),
+            _ => unreachable!("clap requires SCENE and --out, or --resume"),
+        },
         Command::Check { scene, json } => check::run(&scene, json),
         Command::Pipeline { pipeline, run, out, set, explain, quiet } => {
             pipeline::run(&pipeline, &run, out.as_deref(), &set, explain, quiet)

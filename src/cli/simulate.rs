@@ -1,4 +1,5 @@
-//! `screenflow simulate SCENE --out RUN_DIR [--threads N] [--quiet] [--overwrite]`.
+//! `screenflow simulate SCENE --out RUN_DIR [--threads N] [--quiet] [--overwrite]` and
+//! `screenflow simulate [SCENE] --resume RUN_DIR [--threads N] [--quiet]`.
 
 use std::path::Path;
 use std::sync::Arc;
@@ -7,15 +8,30 @@ use std::sync::atomic::AtomicUsize;
 use crate::error::Error;
 use crate::output::RunDir;
 use crate::scene;
-use crate::sim::{self, RunOptions};
+use crate::sim::{self, RunOptions, SceneSource};
 
 pub fn run(scene_path: &Path, out: &Path, threads: Option<u32>, quiet: bool, overwrite: bool) -> Result<(), Error> {
-    if threads == Some(0) {
-        return Err(Error::Refused("--threads: expected at least 1".to_string()));
-    }
-    let scene = scene::load(scene_path)?;
+    let options = options(threads, quiet)?;
+    let source = SceneSource::read(scene_path)?;
+    let scene = scene::parse(scene_path, &source.text)?;
     if overwrite {
         RunDir::remove_previous(out)?;
+    }
+    let manifest = sim::run(&scene, &source, out, &options)?;
+    report(&manifest, out, quiet);
+    Ok(())
+}
+
+pub fn resume(run_dir: &Path, scene: Option<&Path>, threads: Option<u32>, quiet: bool) -> Result<(), Error> {
+    let options = options(threads, quiet)?;
+    let manifest = sim::resume(run_dir, scene, &options)?;
+    report(&manifest, run_dir, quiet);
+    Ok(())
+}
+
+fn options(threads: Option<u32>, quiet: bool) -> Result<RunOptions, Error> {
+    if threads == Some(0) {
+        return Err(Error::Refused("--threads: expected at least 1".to_string()));
     }
     // SIGINT and SIGTERM stop the run cleanly after the current step (exit 130 / 143).
     let stop = Arc::new(AtomicUsize::new(0));
@@ -23,7 +39,10 @@ pub fn run(scene_path: &Path, out: &Path, threads: Option<u32>, quiet: bool, ove
         signal_hook::flag::register_usize(signal, Arc::clone(&stop), signal as usize)
             .map_err(|e| Error::io("cannot install the signal handlers", e))?;
     }
-    let manifest = sim::run(&scene, out, &RunOptions { threads, quiet, stop: Some(stop) })?;
+    Ok(RunOptions { threads, quiet, stop: Some(stop) })
+}
+
+fn report(manifest: &crate::output::manifest::Manifest, out: &Path, quiet: bool) {
     if !quiet {
         let b = &manifest.mass_balance;
         eprintln!(
@@ -44,5 +63,4 @@ pub fn run(scene_path: &Path, out: &Path, threads: Option<u32>, quiet: bool, ove
             out.display()
         );
     }
-    Ok(())
 }

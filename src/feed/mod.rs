@@ -12,6 +12,7 @@ use glam::DVec3;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+use crate::checkpoint::codec::{DecodeError, Decoder, Encoder};
 use crate::scene::model::Feed;
 
 /// Positions tried for one particle in one step before it waits for the next step.
@@ -110,6 +111,34 @@ impl Feeder {
         created
     }
 
+    /// The feeder's state for a checkpoint: what it has fed and where its random stream is (the
+    /// rest comes from the scene).
+    pub fn save(&self, e: &mut Encoder) {
+        e.len(self.fed.len());
+        for &n in &self.fed {
+            e.u64(n);
+        }
+        e.u64(self.next_id);
+        e.u128(self.rng.get_word_pos());
+    }
+
+    /// Restores what [`Feeder::save`] wrote into a feeder made from the same scene.
+    pub fn restore(&mut self, d: &mut Decoder) -> Result<(), DecodeError> {
+        let n = d.len(8)?;
+        if n != self.fed.len() {
+            return Err(DecodeError(format!(
+                "the checkpoint's feeder has {n} size classes, the scene {}",
+                self.fed.len()
+            )));
+        }
+        for k in 0..n {
+            self.fed[k] = d.u64()?;
+        }
+        self.next_id = d.u64()?;
+        self.rng.set_word_pos(d.u128()?);
+        Ok(())
+    }
+
     fn draw_position(&mut self, k: usize, mut occupied: impl FnMut(DVec3, f64) -> bool) -> Option<DVec3> {
         let r = self.classes[k].radius_m;
         let lo = self.box_min + DVec3::splat(r);
@@ -201,6 +230,23 @@ mod tests {
             feeder.feed(0.05, |_, _, _| false)
         };
         assert_ne!(a[0].position_m, other_seed[0].position_m);
+    }
+
+    /// A feeder restored from a save at any moment goes on with the same particles.
+    #[test]
+    fn a_restored_feeder_continues_the_same_stream() {
+        let f = feed();
+        let mut a = Feeder::new(&f, 3, 1);
+        a.feed(0.05, |_, _, _| false);
+        let mut e = Encoder::default();
+        a.save(&mut e);
+        let mut b = Feeder::new(&f, 3, 1);
+        let mut d = Decoder::new(&e.bytes);
+        b.restore(&mut d).unwrap();
+        d.finish().unwrap();
+        let next_a = a.feed(0.1, |_, _, _| false);
+        assert!(!next_a.is_empty());
+        assert_eq!(next_a, b.feed(0.1, |_, _, _| false));
     }
 
     #[test]

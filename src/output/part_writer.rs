@@ -56,10 +56,18 @@ pub struct TableStats {
     pub bytes: u64,
 }
 
+/// What the solver sends the writer thread.
+enum Message<R> {
+    Rows(R),
+    /// Close the open part (if any) and answer with what is complete on disk: a checkpoint
+    /// records it, and a resume starts after it.
+    Seal(SyncSender<TableStats>),
+}
+
 /// Handle of a table being written. Dropping it without [`TableWriter::finish`] still closes
 /// the open part on the writer thread.
 pub struct TableWriter<R: Rows> {
-    sender: Option<SyncSender<R>>,
+    sender: Option<SyncSender<Message<R>>>,
     thread: Option<JoinHandle<Result<TableStats, Error>>>,
     dir: PathBuf,
 }
@@ -73,10 +81,23 @@ impl<R: Rows> TableWriter<R> {
         metadata: Vec<(String, String)>,
         options: PartOptions,
     ) -> Result<Self, Error> {
+        Self::spawn_after(dir, columns, schema, metadata, options, TableStats::default())
+    }
+
+    /// Like [`TableWriter::spawn`], for a table that already holds `done` (a resumed run): new
+    /// parts are numbered from `done.parts` on, and the stats count on from `done`.
+    pub fn spawn_after(
+        dir: &Path,
+        columns: &[Column],
+        schema: SchemaRef,
+        metadata: Vec<(String, String)>,
+        options: PartOptions,
+        done: TableStats,
+    ) -> Result<Self, Error> {
         std::fs::create_dir_all(dir).map_err(|e| Error::io(format!("cannot create {}", dir.display()), e))?;
         let properties = writer_properties(columns, metadata, &options);
-        let (sender, receiver) = sync_channel::<R>(options.channel_chunks.max(1));
-        let worker = Worker { dir: dir.to_path_buf(), schema, properties, options, stats: TableStats::default() };
+        let (sender, receiver) = sync_channel::<Message<R>>(options.channel_chunks.max(1));
+        let worker = Worker { dir: dir.to_path_buf(), schema, properties, options, stats: done };
         let thread = std::thread::Builder::new()
             .name(format!("writer-{}", dir.file_name().map(|n| n.to_string_lossy()).unwrap_or_default()))
             .spawn(move || worker.run(receiver))
@@ -91,9 +112,20 @@ impl<R: Rows> TableWriter<R> {
             return Ok(());
         }
         let sender = self.sender.as_ref().expect("sender lives until finish");
-        sender.send(rows).map_err(|_| {
-            Error::Run(format!("the writer of {} stopped; the cause follows when the run ends", self.dir.display()))
-        })
+        sender.send(Message::Rows(rows)).map_err(|_| self.stopped())
+    }
+
+    /// Closes the open part, waits until it is on disk, and returns what the table holds in
+    /// complete parts (every row handed over before this call).
+    pub fn seal(&self) -> Result<TableStats, Error> {
+        let (answer, reply) = sync_channel(1);
+        let sender = self.sender.as_ref().expect("sender lives until finish");
+        sender.send(Message::Seal(answer)).map_err(|_| self.stopped())?;
+        reply.recv().map_err(|_| self.stopped())
+    }
+
+    fn stopped(&self) -> Error {
+        Error::Run(format!("the writer of {} stopped; the cause follows when the run ends", self.dir.display()))
     }
 
     /// Closes the last part and returns what was written.
@@ -143,13 +175,19 @@ struct OpenPart {
 }
 
 impl Worker {
-    fn run<R: Rows>(mut self, receiver: Receiver<R>) -> Result<TableStats, Error> {
+    fn run<R: Rows>(mut self, receiver: Receiver<Message<R>>) -> Result<TableStats, Error> {
         let mut open: Option<OpenPart> = None;
         // Idle wake-ups close a part that has grown old while no rows came.
         let tick = self.options.max_part_age.min(Duration::from_secs(1)).max(Duration::from_millis(10));
         loop {
             match receiver.recv_timeout(tick) {
-                Ok(rows) => {
+                Ok(Message::Seal(answer)) => {
+                    if let Some(part) = open.take() {
+                        self.close_part(part)?;
+                    }
+                    let _ = answer.send(self.stats);
+                }
+                Ok(Message::Rows(rows)) => {
                     let batch = rows.into_batch(&self.schema);
                     let part = match open.take() {
                         Some(part) => part,
@@ -210,6 +248,7 @@ impl Worker {
         file.sync_all().map_err(|e| Error::io(format!("cannot sync {}", temporary.display()), e))?;
         let bytes = file.metadata().map(|m| m.len()).unwrap_or(0);
         drop(file);
+        crate::fault::point("part-rename");
         std::fs::rename(&temporary, &final_path)
             .map_err(|e| Error::io(format!("cannot rename {} to {}", temporary.display(), final_path.display()), e))?;
         // Make the rename itself durable.

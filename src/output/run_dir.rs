@@ -50,40 +50,7 @@ impl RunDir {
         std::fs::create_dir_all(path).map_err(|e| Error::io(format!("cannot create {}", path.display()), e))?;
         let scene_json = serde_json::to_value(scene).expect("a resolved scene serializes");
         let scene_text = scene_json.to_string();
-        let outputs = &scene.outputs;
-        let options = PartOptions { part_size_bytes: outputs.part_size_bytes, ..options };
-
-        let open = |table: Table, cols: Vec<Column>| -> Result<(Vec<Column>, Vec<(String, String)>), Error> {
-            let metadata = table_metadata(&scene_text, table, &cols);
-            Ok((cols, metadata))
-        };
-        let events = if outputs.events {
-            let (cols, meta) = open(Table::Events, columns::events())?;
-            Some(TableWriter::spawn(&path.join("events"), &cols, columns::arrow_schema(&cols), meta, options.clone())?)
-        } else {
-            None
-        };
-        let states = match &outputs.states {
-            Some(s) => {
-                let (cols, meta) = open(Table::States, columns::states_for(&s.columns))?;
-                Some(TableWriter::spawn(
-                    &path.join("states"),
-                    &cols,
-                    columns::arrow_schema(&cols),
-                    meta,
-                    options.clone(),
-                )?)
-            }
-            None => None,
-        };
-        let diagnostics = match &outputs.diagnostics {
-            Some(_) => {
-                let (cols, meta) = open(Table::Diagnostics, columns::diagnostics())?;
-                Some(TableWriter::spawn(&path.join("diagnostics"), &cols, columns::arrow_schema(&cols), meta, options)?)
-            }
-            None => None,
-        };
-
+        let (events, states, diagnostics) = open_writers(path, scene, &scene_text, options, &BTreeMap::new())?;
         let manifest = Manifest {
             screenflow_version: env!("CARGO_PKG_VERSION").to_string(),
             git_rev: manifest::git_rev(),
@@ -114,6 +81,69 @@ impl RunDir {
             scene_text,
             final_states: None,
         })
+    }
+
+    /// Reopens the run in `path` to resume it after a checkpoint whose tables held `done`: the
+    /// part files written after it (and any temporary file) are removed, the writers go on
+    /// numbering parts after them, and the manifest says `running` again.
+    pub fn reopen(
+        path: &Path,
+        scene: &Scene,
+        threads: u32,
+        options: PartOptions,
+        done: &BTreeMap<String, TableStats>,
+    ) -> Result<Self, Error> {
+        let text = std::fs::read_to_string(path.join("manifest.json"))
+            .map_err(|e| Error::io(format!("cannot read {}", path.join("manifest.json").display()), e))?;
+        let mut manifest: Manifest = serde_json::from_str(&text)
+            .map_err(|e| InputError::new(&path.join("manifest.json"), "", format!("not a screenflow manifest: {e}")))?;
+        for table in ["events", "states", "diagnostics"] {
+            let keep = done.get(table).map_or(0, |s| s.parts);
+            remove_parts_from(&path.join(table), keep)?;
+        }
+        let final_states = path.join("final_states");
+        if final_states.exists() {
+            std::fs::remove_dir_all(&final_states)
+                .map_err(|e| Error::io(format!("cannot remove {}", final_states.display()), e))?;
+        }
+        let scene_text = manifest.scene.to_string();
+        let (events, states, diagnostics) = open_writers(path, scene, &scene_text, options, done)?;
+        manifest.status = Status::Running;
+        manifest.error = None;
+        manifest.finished_at = None;
+        manifest.threads = threads;
+        manifest.write(path)?;
+        Ok(RunDir {
+            path: path.to_path_buf(),
+            events,
+            states,
+            diagnostics,
+            manifest,
+            started: Instant::now(),
+            scene_text,
+            final_states: None,
+        })
+    }
+
+    /// The resolved scene as every file's metadata holds it.
+    pub fn scene_text(&self) -> &str {
+        &self.scene_text
+    }
+
+    /// Closes every table's open part and returns what each holds in complete parts, for a
+    /// checkpoint: every row handed over so far is then on disk.
+    pub fn seal(&self) -> Result<BTreeMap<String, TableStats>, Error> {
+        let mut tables = BTreeMap::new();
+        if let Some(w) = &self.events {
+            tables.insert("events".to_string(), w.seal()?);
+        }
+        if let Some(w) = &self.states {
+            tables.insert("states".to_string(), w.seal()?);
+        }
+        if let Some(w) = &self.diagnostics {
+            tables.insert("diagnostics".to_string(), w.seal()?);
+        }
+        Ok(tables)
     }
 
     /// Removes the run in `path` (its manifest and table folders), for `--overwrite`. A folder
@@ -198,6 +228,58 @@ impl RunDir {
             None => Ok(self.manifest.clone()),
         }
     }
+}
+
+type Writers = (Option<TableWriter<EventRows>>, Option<TableWriter<StateRows>>, Option<TableWriter<DiagnosticsRows>>);
+
+/// The writers of the tables the scene asks for; `done` holds what a resumed run already has.
+fn open_writers(
+    path: &Path,
+    scene: &Scene,
+    scene_text: &str,
+    options: PartOptions,
+    done: &BTreeMap<String, TableStats>,
+) -> Result<Writers, Error> {
+    let outputs = &scene.outputs;
+    let options = PartOptions { part_size_bytes: outputs.part_size_bytes, ..options };
+    let spawn = |table: Table, cols: Vec<Column>| {
+        let metadata = table_metadata(scene_text, table, &cols);
+        let dir = path.join(table.name());
+        let done = done.get(table.name()).copied().unwrap_or_default();
+        (dir, cols, metadata, done)
+    };
+    fn start<R: crate::output::rows::Rows>(
+        (dir, cols, metadata, done): (PathBuf, Vec<Column>, Vec<(String, String)>, TableStats),
+        options: &PartOptions,
+    ) -> Result<TableWriter<R>, Error> {
+        TableWriter::spawn_after(&dir, &cols, columns::arrow_schema(&cols), metadata, options.clone(), done)
+    }
+    let events = if outputs.events { Some(start(spawn(Table::Events, columns::events()), &options)?) } else { None };
+    let states = match &outputs.states {
+        Some(s) => Some(start(spawn(Table::States, columns::states_for(&s.columns)), &options)?),
+        None => None,
+    };
+    let diagnostics = match &outputs.diagnostics {
+        Some(_) => Some(start(spawn(Table::Diagnostics, columns::diagnostics()), &options)?),
+        None => None,
+    };
+    Ok((events, states, diagnostics))
+}
+
+/// Removes the part files numbered `keep` and above, and temporary files, from a table folder.
+fn remove_parts_from(dir: &Path, keep: u32) -> Result<(), Error> {
+    let Ok(entries) = std::fs::read_dir(dir) else { return Ok(()) };
+    for entry in entries.filter_map(Result::ok) {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let number =
+            name.strip_prefix("part-").and_then(|n| n.strip_suffix(".parquet")).and_then(|n| n.parse::<u32>().ok());
+        let stale = name.ends_with(".tmp") || number.is_some_and(|n| n >= keep);
+        if stale {
+            std::fs::remove_file(entry.path())
+                .map_err(|e| Error::io(format!("cannot remove {}", entry.path().display()), e))?;
+        }
+    }
+    Ok(())
 }
 
 /// Key-value metadata of every Parquet file of a run.

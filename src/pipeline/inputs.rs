@@ -245,9 +245,38 @@ fn open_table(
         )
         .into());
     }
-    let probe = TableSource { name: name.to_string(), dir: dir.clone(), parts, schema: Arc::new(Schema::default()) };
-    let schema = probe.scan().and_then(|mut lf| lf.collect_schema()).map_err(|e| {
-        InputError::new(pipeline_file, key.clone(), format!("cannot read the {name} table in {}: {e}", dir.display()))
-    })?;
-    Ok(Some(TableSource { schema, ..probe }))
+    // Every part's footer is read here (metadata only), so a truncated, foreign or damaged part
+    // is named before any step runs.
+    let mut schema: Option<(PathBuf, SchemaRef)> = None;
+    for part in &parts {
+        let one =
+            TableSource { name: name.to_string(), dir: dir.clone(), parts: vec![part.clone()], schema: Arc::default() };
+        let this = one.scan().and_then(|mut lf| lf.collect_schema()).map_err(|e| {
+            InputError::new(
+                pipeline_file,
+                key.clone(),
+                format!("cannot read {} of the {name} table: {e}", part.display()),
+            )
+        })?;
+        match &schema {
+            None => schema = Some((part.clone(), this)),
+            Some((first, s)) if **s != *this => {
+                return Err(InputError::new(
+                    pipeline_file,
+                    key,
+                    format!(
+                        "{} has other columns than {} (a part of another table?): {:?} against {:?}",
+                        part.display(),
+                        first.display(),
+                        this.iter_names().collect::<Vec<_>>(),
+                        s.iter_names().collect::<Vec<_>>()
+                    ),
+                )
+                .into());
+            }
+            Some(_) => {}
+        }
+    }
+    let (_, schema) = schema.expect("at least one part");
+    Ok(Some(TableSource { name: name.to_string(), dir, parts, schema }))
 }

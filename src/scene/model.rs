@@ -257,6 +257,12 @@ pub struct Outputs {
     pub states: Option<StatesOutput>,
     pub diagnostics: Option<DiagnosticsOutput>,
     pub part_size_bytes: u64,
+    pub checkpoint: Option<CheckpointOutput>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct CheckpointOutput {
+    pub interval_s: f64,
 }
 
 #[derive(Debug, Clone, Serialize)]

@@ -420,6 +420,16 @@ pub struct RawOutputs {
     /// A part file is closed and a new one started past this size, MiB. Default 64.
     #[serde(default)]
     pub part_size_mib: Option<f64>,
+    /// Checkpoints into RUN_DIR/checkpoint/ for `simulate --resume`; absent means none.
+    #[serde(default)]
+    pub checkpoint: Option<RawCheckpointOutput>,
+}
+
+#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawCheckpointOutput {
+    /// Simulated time between two checkpoints, s (rounded to whole steps).
+    pub interval_s: f64,
 }
 
 #[derive(Debug, Clone, Deserialize, JsonSchema)]

@@ -710,11 +710,16 @@ fn resolve_outputs(c: &mut Checker, o: &RawOutputs, dt_s: f64) -> Outputs {
         .map(|d| DiagnosticsOutput { interval_s: interval(c, "outputs.diagnostics.interval_s", d.interval_s) });
     let part_mib = o.part_size_mib.unwrap_or(DEFAULT_PART_SIZE_MIB);
     let part_mib = c.in_range("outputs.part_size_mib", part_mib, 0.01, 65536.0, "a part file size in MiB");
+    let checkpoint = o
+        .checkpoint
+        .as_ref()
+        .map(|k| CheckpointOutput { interval_s: interval(c, "outputs.checkpoint.interval_s", k.interval_s) });
     Outputs {
         events: o.events.unwrap_or(true),
         states,
         diagnostics,
         part_size_bytes: (part_mib * 1024.0 * 1024.0) as u64,
+        checkpoint,
     }
 }
 

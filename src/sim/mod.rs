@@ -9,7 +9,7 @@
 pub mod screen;
 pub mod setup;
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
@@ -17,7 +17,8 @@ use std::time::Instant;
 use dem::{GuardLimits, World};
 
 use crate::check;
-use crate::error::Error;
+use crate::checkpoint::{self, Checkpoint, codec};
+use crate::error::{Error, InputError};
 use crate::output::manifest::{Manifest, MassBalance, Status};
 use crate::output::rows::{DiagnosticsRow, DiagnosticsRows, Event, EventKind, EventRows, StateRows};
 use crate::output::{PartOptions, RunDir, RunOutcome};
@@ -57,21 +58,118 @@ pub fn guard_limits(report: &check::Report) -> GuardLimits {
     GuardLimits { max_overlap_fraction: 0.95, max_speed: (10.0 * report.impact_speed_m_s).max(20.0) }
 }
 
-/// Runs `scene` into `out`.
-pub fn run(scene: &Scene, out: &Path, options: &RunOptions) -> Result<Manifest, Error> {
+/// The scene file a run starts from: a checkpoint keeps it, so a resume needs only the run.
+#[derive(Debug, Clone)]
+pub struct SceneSource {
+    pub path: PathBuf,
+    pub text: String,
+}
+
+impl SceneSource {
+    pub fn read(path: &Path) -> Result<SceneSource, Error> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| InputError::new(path, "", format!("cannot read the scene file: {e}")))?;
+        Ok(SceneSource { path: std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf()), text })
+    }
+}
+
+fn pool(threads: u32) -> Result<rayon::ThreadPool, Error> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads as usize)
+        .build()
+        .map_err(|e| Error::Run(format!("cannot start {threads} threads: {e}")))
+}
+
+/// Runs `scene` (read from `source`) into `out`.
+pub fn run(scene: &Scene, source: &SceneSource, out: &Path, options: &RunOptions) -> Result<Manifest, Error> {
     let report = check::report(scene);
     check::require_stable(&report)?;
     let threads = options.threads.unwrap_or(scene.threads).max(1);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads as usize)
-        .build()
-        .map_err(|e| Error::Run(format!("cannot start {threads} threads: {e}")))?;
+    let pool = pool(threads)?;
     let run_dir = RunDir::create(out, scene, threads, PartOptions::default())?;
-    pool.install(|| Runner::new(scene, &report, options).run(run_dir))
+    pool.install(|| Runner::new(scene, source, &report, options).run(run_dir, None))
+}
+
+/// What makes two resolved scenes the same run: everything but the path they were read from,
+/// as JSON text (compared as text: floats written by the same code compare exactly).
+fn identity(scene: &Scene) -> String {
+    let mut value = serde_json::to_value(scene).expect("a resolved scene serializes");
+    if let Some(map) = value.as_object_mut() {
+        map.remove("source_file");
+    }
+    value.to_string()
+}
+
+/// Continues the run in `run_dir` from its newest valid checkpoint (`simulate --resume`). With
+/// `scene_path`, that scene must be the run's. Refusals are input errors (exit 2).
+pub fn resume(run_dir: &Path, scene_path: Option<&Path>, options: &RunOptions) -> Result<Manifest, Error> {
+    let refuse = |why: String| -> Error { InputError::new(run_dir, "", why).into() };
+    let manifest_path = run_dir.join("manifest.json");
+    let text = std::fs::read_to_string(&manifest_path)
+        .map_err(|_| refuse("not a run directory (no readable manifest.json) to resume".into()))?;
+    let manifest: Manifest =
+        serde_json::from_str(&text).map_err(|e| refuse(format!("manifest.json is not a screenflow manifest: {e}")))?;
+    if manifest.status == Status::Complete {
+        return Err(refuse("the run is complete: there is nothing to resume".into()));
+    }
+    let (found, skipped) = checkpoint::newest_valid(run_dir);
+    for s in &skipped {
+        eprintln!("warning: skipping checkpoint {s}");
+    }
+    let Some(ckpt) = found else {
+        let why = if skipped.is_empty() {
+            "it has no checkpoint (its scene asks for none, or the run stopped before the first)"
+        } else {
+            "none of its checkpoints is usable"
+        };
+        return Err(refuse(format!("cannot resume: {why}; start it again with --overwrite")));
+    };
+    let h = &ckpt.header;
+    let ours = (env!("CARGO_PKG_VERSION"), crate::output::columns::SCHEMA_VERSION);
+    if (h.screenflow_version.as_str(), h.schema_version.as_str()) != ours {
+        return Err(refuse(format!(
+            "its checkpoint was written by screenflow {} (schema {}); this is screenflow {} (schema {}): resume it with that version",
+            h.screenflow_version, h.schema_version, ours.0, ours.1
+        )));
+    }
+    let source = SceneSource { path: h.scene_file.clone(), text: h.scene_yaml.clone() };
+    let scene = crate::scene::parse(&source.path, &source.text)?;
+    if identity(&scene) != h.scene {
+        return Err(refuse(format!(
+            "the scene {} no longer resolves to the run's scene (a data file it reads changed?)",
+            source.path.display()
+        )));
+    }
+    if let Some(path) = scene_path {
+        let given = crate::scene::load(path)?;
+        if identity(&given) != h.scene {
+            return Err(InputError::new(
+                path,
+                "",
+                format!(
+                    "this is not the scene of the run in {}: a run resumes only with its own scene",
+                    run_dir.display()
+                ),
+            )
+            .into());
+        }
+    }
+    let report = check::report(&scene);
+    let threads = options.threads.unwrap_or(manifest.threads).max(1);
+    let pool = pool(threads)?;
+    pool.install(|| {
+        let mut runner = Runner::new(&scene, &source, &report, options);
+        runner.restore(&ckpt)?;
+        let dir = RunDir::reopen(run_dir, &scene, threads, PartOptions::default(), &h.tables)?;
+        runner.run(dir, Some(h.step))
+    })
 }
 
 struct Runner<'a> {
     scene: &'a Scene,
+    source: &'a SceneSource,
+    /// The last checkpoint written or resumed from: step and time.
+    last_checkpoint: Option<(u64, f64)>,
     world: World,
     screen: Option<Screen>,
     limits: GuardLimits,
@@ -83,7 +181,7 @@ struct Runner<'a> {
 }
 
 impl<'a> Runner<'a> {
-    fn new(scene: &'a Scene, report: &check::Report, options: &RunOptions) -> Self {
+    fn new(scene: &'a Scene, source: &'a SceneSource, report: &check::Report, options: &RunOptions) -> Self {
         let smallest = smallest_radius(scene);
         let mut world = setup::world(scene, smallest);
         let screen = scene.deck.as_ref().map(|deck| Screen::new(scene, deck, &mut world));
@@ -112,6 +210,8 @@ impl<'a> Runner<'a> {
         }
         Runner {
             scene,
+            source,
+            last_checkpoint: None,
             world,
             screen,
             limits: guard_limits(report),
@@ -123,57 +223,142 @@ impl<'a> Runner<'a> {
         }
     }
 
-    fn run(mut self, mut run_dir: RunDir) -> Result<Manifest, Error> {
+    /// Puts the state of a checkpoint into a runner made from the same scene.
+    fn restore(&mut self, ckpt: &Checkpoint) -> Result<(), Error> {
+        let bad = |what: &str, why: String| {
+            Error::Run(format!("cannot restore the {what} from {}: {why}", ckpt.path.display()))
+        };
+        self.world.restore_state(&ckpt.world).map_err(|e| bad("particles", e.to_string()))?;
+        if let Some(screen) = &mut self.screen {
+            let mut d = codec::Decoder::new(&ckpt.screen);
+            screen.restore(&mut d).and_then(|()| d.finish()).map_err(|e| bad("screen", e.to_string()))?;
+        }
+        self.balance = ckpt.header.balance;
+        self.particle_steps = ckpt.header.particle_steps;
+        // the feed events of particles from a file were written before the first checkpoint
+        self.events.clear();
+        self.last_checkpoint = Some((ckpt.header.step, ckpt.header.step as f64 * self.scene.dt_s));
+        Ok(())
+    }
+
+    /// Writes a checkpoint after step `step`: every row so far into complete parts, then the state.
+    fn checkpoint(&mut self, run_dir: &RunDir, step: u64) -> Result<(), Error> {
+        self.flush_events(run_dir)?;
+        let tables = run_dir.seal()?;
+        let header = checkpoint::Header {
+            screenflow_version: env!("CARGO_PKG_VERSION").to_string(),
+            schema_version: crate::output::columns::SCHEMA_VERSION.to_string(),
+            scene: identity(self.scene),
+            scene_file: self.source.path.clone(),
+            scene_yaml: self.source.text.clone(),
+            step,
+            particle_steps: self.particle_steps,
+            balance: self.balance,
+            tables,
+        };
+        let mut screen = codec::Encoder::default();
+        if let Some(s) = &self.screen {
+            s.save(&mut screen);
+        }
+        checkpoint::write(run_dir.path(), &header, &self.world.save_state(), &screen.bytes)?;
+        self.last_checkpoint = Some((step, step as f64 * self.scene.dt_s));
+        Ok(())
+    }
+
+    fn last_checkpoint_words(&self) -> String {
+        match self.last_checkpoint {
+            Some((step, t)) => {
+                format!("the last checkpoint is step {step} (t = {t:.6} s): `screenflow simulate --resume`")
+            }
+            None => "there is no checkpoint".to_string(),
+        }
+    }
+
+    /// Steps the run from the step after `resumed_after` (the start when None) to its end.
+    fn run(mut self, mut run_dir: RunDir, resumed_after: Option<u64>) -> Result<Manifest, Error> {
         let scene = self.scene;
         let dt = scene.dt_s;
         let steps_per = |interval: f64| ((interval / dt).round() as u64).max(1);
         let diagnostics_every = scene.outputs.diagnostics.as_ref().map(|d| steps_per(d.interval_s));
         let states_every = scene.outputs.states.as_ref().map(|s| steps_per(s.interval_s));
+        let checkpoint_every = scene.outputs.checkpoint.as_ref().map(|c| steps_per(c.interval_s));
         let mut progress = Progress::new(scene.steps, dt, self.quiet);
         let started = Instant::now();
         let mut last_diag = (Instant::now(), 0u64);
         let mut failure: Option<String> = None;
         let mut interrupted: Option<usize> = None;
 
-        if states_every.is_some() {
-            self.write_states(&run_dir, 0.0)?;
+        // A write that fails (a full disk) stops the run as a failure: the manifest says so, the
+        // complete parts and checkpoints stay, and the run can be resumed from its last checkpoint.
+        let mut write_error: Option<Error> = None;
+        macro_rules! or_stop {
+            ($label:lifetime, $e:expr) => {
+                if let Err(e) = $e {
+                    write_error = Some(e);
+                    break $label;
+                }
+            };
         }
-        for step in 1..=scene.steps {
-            let t = step as f64 * dt;
-            if let Some(screen) = &mut self.screen {
-                screen.feed(&mut self.world, step, t, &mut self.events);
-            }
-            self.world.step();
-            self.particle_steps += self.world.particles().len() as u64;
-            if let Some(screen) = &mut self.screen {
-                screen.detect(&self.world, t, &mut self.events);
-            }
-            if self.events.len() >= EVENT_CHUNK {
-                self.flush_events(&run_dir)?;
-            }
-            if step % GUARD_EVERY == 0 || step == scene.steps {
-                if let Err(v) = self.world.check(&self.limits) {
-                    failure = Some(format!("the run went unstable: {v}"));
-                    // the state at the failure, for the post-mortem
-                    self.write_diagnostics(&run_dir, step, t, started, &mut last_diag)?;
+        'run: {
+            let first = match resumed_after {
+                Some(step) => step + 1,
+                None => {
+                    if states_every.is_some() {
+                        or_stop!('run, self.write_states(&run_dir, 0.0));
+                    }
+                    // A checkpoint at the start: a run killed early can still be resumed.
+                    if checkpoint_every.is_some() {
+                        or_stop!('run, self.checkpoint(&run_dir, 0));
+                    }
+                    1
+                }
+            };
+            for step in first..=scene.steps {
+                let t = step as f64 * dt;
+                if let Some(screen) = &mut self.screen {
+                    screen.feed(&mut self.world, step, t, &mut self.events);
+                }
+                self.world.step();
+                self.particle_steps += self.world.particles().len() as u64;
+                if let Some(screen) = &mut self.screen {
+                    screen.detect(&self.world, t, &mut self.events);
+                }
+                if self.events.len() >= EVENT_CHUNK {
+                    or_stop!('run, self.flush_events(&run_dir));
+                }
+                if step % GUARD_EVERY == 0 || step == scene.steps {
+                    if let Err(v) = self.world.check(&self.limits) {
+                        failure = Some(format!("the run went unstable: {v}; {}", self.last_checkpoint_words()));
+                        // the state at the failure, for the post-mortem
+                        or_stop!('run, self.write_diagnostics(&run_dir, step, t, started, &mut last_diag));
+                        break;
+                    }
+                }
+                if diagnostics_every.is_some_and(|n| step % n == 0) {
+                    or_stop!('run, self.write_diagnostics(&run_dir, step, t, started, &mut last_diag));
+                }
+                if states_every.is_some_and(|n| step % n == 0) {
+                    or_stop!('run, self.write_states(&run_dir, t));
+                }
+                if step % PROGRESS_EVERY == 0 {
+                    progress.update(self.snapshot(step));
+                }
+                if let Some(signal) = self.stop.as_ref().map(|s| s.load(Ordering::Relaxed)).filter(|s| *s != 0) {
+                    interrupted = Some(signal);
+                    if checkpoint_every.is_some() && self.last_checkpoint.is_none_or(|(s, _)| s != step) {
+                        or_stop!('run, self.checkpoint(&run_dir, step));
+                    }
                     break;
                 }
+                if checkpoint_every.is_some_and(|n| step % n == 0) && step < scene.steps {
+                    or_stop!('run, self.checkpoint(&run_dir, step));
+                }
             }
-            if diagnostics_every.is_some_and(|n| step % n == 0) {
-                self.write_diagnostics(&run_dir, step, t, started, &mut last_diag)?;
-            }
-            if states_every.is_some_and(|n| step % n == 0) {
-                self.write_states(&run_dir, t)?;
-            }
-            if step % PROGRESS_EVERY == 0 {
-                progress.update(self.snapshot(step));
-            }
-            if let Some(signal) = self.stop.as_ref().map(|s| s.load(Ordering::Relaxed)).filter(|s| *s != 0) {
-                interrupted = Some(signal);
-                break;
-            }
+            or_stop!('run, self.flush_events(&run_dir));
         }
-        self.flush_events(&run_dir)?;
+        if let Some(e) = &write_error {
+            failure = Some(format!("{e}; {}", self.last_checkpoint_words()));
+        }
         let steps_done = self.world.step_count();
         progress.finish(self.snapshot(steps_done));
 
@@ -190,12 +375,15 @@ impl<'a> Runner<'a> {
             },
         };
         let all = [StateColumn::Velocity, StateColumn::AngularVelocity, StateColumn::Size];
-        run_dir.write_final_states(self.state_rows(steps_done as f64 * dt, &all))?;
+        if write_error.is_none() {
+            run_dir.write_final_states(self.state_rows(steps_done as f64 * dt, &all))?;
+        }
         let stopped = interrupted.map(|signal| {
             format!(
-                "interrupted by {} at t = {:.6} s (step {steps_done}); the files written so far are complete",
+                "interrupted by {} at t = {:.6} s (step {steps_done}); the files written so far are complete; {}",
                 signal_name(signal),
-                steps_done as f64 * dt
+                steps_done as f64 * dt,
+                self.last_checkpoint_words()
             )
         });
         let status = match (&failure, &stopped) {
@@ -211,7 +399,9 @@ impl<'a> Runner<'a> {
             particle_steps: self.particle_steps,
             mass_balance: balance,
         };
-        let manifest = run_dir.finish(outcome)?;
+        let words = self.last_checkpoint_words();
+        // a writer's own error (the disk is full) is the more precise cause
+        let manifest = run_dir.finish(outcome).map_err(|e| Error::Run(format!("{e}; {words}")))?;
         if let Some(message) = failure {
             return Err(Error::Run(message));
         }

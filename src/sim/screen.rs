@@ -21,6 +21,7 @@ use std::collections::{HashMap, HashSet};
 
 use dem::{DVec3, Motion as DemMotion, ParticleInit, Wall, WallContact, WallGeometry, WallShape, World};
 
+use crate::checkpoint::codec::{DecodeError, Decoder, Encoder};
 use crate::deck::{Plate, PlateContact};
 use crate::feed::{Feeder, NewParticle};
 use crate::output::manifest::MassBalance;
@@ -345,6 +346,100 @@ impl Screen {
         b.on_deck_mass_kg = self.hold_up_by_class(world).iter().sum();
         b.on_deck_count = self.on_deck_count(world);
         b
+    }
+
+    /// The screen's state for a checkpoint: feeder, particle records, pending changes, balance.
+    /// Sets and maps are written in id order, so the same state gives the same bytes.
+    pub fn save(&self, e: &mut Encoder) {
+        self.feeder.save(e);
+        let mut meta: Vec<(&u64, &ParticleMeta)> = self.meta.iter().collect();
+        meta.sort_unstable_by_key(|(id, _)| **id);
+        e.len(meta.len());
+        for (id, m) in meta {
+            e.u64(*id);
+            e.u16(m.class);
+            e.f64(m.size_mm);
+            e.f64(m.mass_kg);
+        }
+        for set in [&self.untouched, &self.terminated] {
+            let mut ids: Vec<u64> = set.iter().copied().collect();
+            ids.sort_unstable();
+            e.len(ids.len());
+            ids.into_iter().for_each(|id| e.u64(id));
+        }
+        e.len(self.pending_add.len());
+        for (n, t0) in &self.pending_add {
+            e.u64(n.id);
+            e.u16(n.class);
+            e.vec3(n.position_m);
+            e.vec3(n.velocity_m_s);
+            e.f64(n.radius_m);
+            e.f64(n.mass_kg);
+            e.f64(*t0);
+        }
+        e.len(self.pending_remove.len());
+        self.pending_remove.iter().for_each(|&id| e.u64(id));
+        e.len(self.near_box.len());
+        self.near_box.iter().for_each(|&i| e.u64(i as u64));
+        e.u64(self.membership_builds);
+        let b = &self.balance;
+        for n in [b.fed_count, b.passed_count, b.discharged_count, b.lost_count, b.on_deck_count] {
+            e.u64(n);
+        }
+        for m in [b.fed_mass_kg, b.passed_mass_kg, b.discharged_mass_kg, b.lost_mass_kg, b.on_deck_mass_kg] {
+            e.f64(m);
+        }
+    }
+
+    /// Restores what [`Screen::save`] wrote into a screen made from the same scene.
+    pub fn restore(&mut self, d: &mut Decoder) -> Result<(), DecodeError> {
+        self.feeder.restore(d)?;
+        let n = d.len(26)?;
+        self.meta = HashMap::with_capacity(n);
+        for _ in 0..n {
+            let id = d.u64()?;
+            let meta = ParticleMeta { class: d.u16()?, size_mm: d.f64()?, mass_kg: d.f64()? };
+            self.meta.insert(id, meta);
+        }
+        for set in [&mut self.untouched, &mut self.terminated] {
+            let n = d.len(8)?;
+            *set = (0..n).map(|_| d.u64()).collect::<Result<_, _>>()?;
+        }
+        let n = d.len(8 + 2 + 6 * 8 + 3 * 8)?;
+        self.pending_add = (0..n)
+            .map(|_| -> Result<_, DecodeError> {
+                let particle = NewParticle {
+                    id: d.u64()?,
+                    class: d.u16()?,
+                    position_m: d.vec3()?,
+                    velocity_m_s: d.vec3()?,
+                    radius_m: d.f64()?,
+                    mass_kg: d.f64()?,
+                };
+                Ok((particle, d.f64()?))
+            })
+            .collect::<Result<_, _>>()?;
+        let n = d.len(8)?;
+        self.pending_remove = (0..n).map(|_| d.u64()).collect::<Result<_, _>>()?;
+        let n = d.len(8)?;
+        self.near_box = (0..n).map(|_| d.u64().map(|i| i as usize)).collect::<Result<_, _>>()?;
+        self.membership_builds = d.u64()?;
+        let b = &mut self.balance;
+        for n in
+            [&mut b.fed_count, &mut b.passed_count, &mut b.discharged_count, &mut b.lost_count, &mut b.on_deck_count]
+        {
+            *n = d.u64()?;
+        }
+        for m in [
+            &mut b.fed_mass_kg,
+            &mut b.passed_mass_kg,
+            &mut b.discharged_mass_kg,
+            &mut b.lost_mass_kg,
+            &mut b.on_deck_mass_kg,
+        ] {
+            *m = d.f64()?;
+        }
+        Ok(())
     }
 
     /// Whether a particle of the world has not had its terminal event.

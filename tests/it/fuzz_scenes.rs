@@ -45,7 +45,7 @@ const REPLACEMENTS: &[&str] = &[
 
 /// One mutation of a line-based YAML text.
 #[derive(Debug, Clone)]
-enum Mutation {
+pub enum Mutation {
     ReplaceValue {
         line: usize,
         with: usize,
@@ -79,7 +79,7 @@ enum Mutation {
     },
 }
 
-fn mutation() -> impl Strategy<Value = Mutation> {
+pub fn mutation() -> impl Strategy<Value = Mutation> {
     prop_oneof![
         (any::<usize>(), 0..REPLACEMENTS.len()).prop_map(|(line, with)| Mutation::ReplaceValue { line, with }),
         any::<usize>().prop_map(|line| Mutation::DeleteLine { line }),
@@ -94,7 +94,7 @@ fn mutation() -> impl Strategy<Value = Mutation> {
     ]
 }
 
-fn apply(text: &str, m: &Mutation) -> String {
+pub fn apply(text: &str, m: &Mutation) -> String {
     let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
     if lines.is_empty() {
         lines.push(String::new());
@@ -152,8 +152,13 @@ fn apply(text: &str, m: &Mutation) -> String {
     lines.join("\n")
 }
 
+/// Cases per fuzz test: 300 in CI; `SCREENFLOW_FUZZ_CASES=100000` for a long run outside it.
+pub fn cases(default: u32) -> u32 {
+    std::env::var("SCREENFLOW_FUZZ_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(default)
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 300, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: cases(300), failure_persistence: None, ..ProptestConfig::default() })]
 
     #[test]
     fn mutated_scenes_resolve_or_give_input_errors(which in 0..4usize, ms in prop::collection::vec(mutation(), 1..4)) {

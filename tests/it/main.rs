@@ -7,6 +7,7 @@ mod fixtures;
 mod fuzz_scenes;
 mod interop;
 mod pipeline;
+mod resume;
 mod run_dir;
 mod schemas;
 mod simulate;

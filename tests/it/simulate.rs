@@ -82,7 +82,7 @@ fn events_are_identical_on_one_and_two_threads() {
 }
 
 /// Every row of a table as text, floats by their bits (a bit-exact comparison), sorted.
-fn rows_bitwise(batches: &[RecordBatch]) -> Vec<String> {
+pub fn rows_bitwise(batches: &[RecordBatch]) -> Vec<String> {
     use arrow_array::Array;
     use arrow_array::cast::AsArray;
     use arrow_array::types::{Float64Type, Int32Type, UInt16Type, UInt64Type};
@@ -134,6 +134,7 @@ fn an_unstable_run_stops_with_exit_1_and_keeps_its_files() {
     // bound (ten times the expected impact speed of 1 m/s, at least 20 m/s)
     assert!(err.contains("particle 1 at t = 1.000000e-4 s (step 100)"), "{err}");
     assert!(err.contains("exceeds 20 m/s"), "{err}");
+    assert!(err.contains("there is no checkpoint"), "{err}");
     let m = manifest(&run);
     assert_eq!(m["status"], "failed");
     assert!(m["error"].as_str().unwrap().contains("speed"), "{m}");
@@ -146,6 +147,18 @@ fn an_unstable_run_stops_with_exit_1_and_keeps_its_files() {
     }
     // a row every 10 steps up to step 90, and the state at the failure (step 100)
     assert_eq!(read_all(&run.join("diagnostics")).iter().map(|b| b.num_rows()).sum::<usize>(), 10);
+
+    // with checkpoints every 30 steps (0, 30, 60, 90), the message names the last one
+    let data = repo().join("tests/data/");
+    let text = std::fs::read_to_string(repo().join("tests/scenes/good/overlapping-pair.yaml"))
+        .unwrap()
+        .replace("../../data/", data.to_str().unwrap());
+    let scene = run.with_extension("checkpointed.yaml");
+    std::fs::write(&scene, format!("{text}  checkpoint: {{interval_s: 3.0e-5}}\n")).unwrap();
+    let run = scratch("simulate-unstable-checkpointed");
+    let out = simulate(scene.to_str().unwrap(), &run, "1");
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    assert!(stderr(&out).contains("the last checkpoint is step 90 (t = 0.000090 s)"), "{}", stderr(&out));
 }
 
 /// The bench bed reports its work in the manifest: 2,000 particles x 200 steps.
@@ -195,7 +208,8 @@ fn every_bundled_scene_runs() {
         let run = scratch(&format!("every-scene-{name}"));
         let _ = std::fs::remove_dir_all(&run);
         let options = screenflow::sim::RunOptions { threads: Some(2), quiet: true, stop: None };
-        let manifest = screenflow::sim::run(&scene, &run, &options).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let source = screenflow::sim::SceneSource::read(&path).unwrap();
+        let manifest = screenflow::sim::run(&scene, &source, &run, &options).unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!(manifest.steps, 200, "{name}");
         assert!(manifest.mass_balance_closes, "{name}: {:?}", manifest.mass_balance);
         assert!(manifest.mass_balance.fed_count > 0, "{name} has particles");

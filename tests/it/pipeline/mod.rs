@@ -5,6 +5,7 @@ mod cli;
 mod common;
 mod duckdb;
 mod elsewhere;
+mod fuzz;
 mod metrics;
 mod schema;
 mod smoke;
