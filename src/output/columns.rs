@@ -100,7 +100,7 @@ pub fn events() -> Vec<Column> {
                 "lost_reason",
                 Kind::Category,
                 "",
-                "for lost events: how the particle left (e.g. out_of_domain, side); null otherwise",
+                "for lost events: over_wall (over a side wall or the back wall) or below_deck (below the deck outside the plate); null otherwise",
             )
         },
     ]

@@ -41,7 +41,8 @@ impl EventKind {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 #[repr(i32)]
 pub enum LostReason {
-    /// Left the bounding box of the simulation.
+    /// Reserved (the dictionary keeps its codes): a particle far out of the domain stops the
+    /// run as a guard failure instead of being lost.
     OutOfDomain = 0,
     /// Went over a side wall or the back wall.
     OverWall = 1,

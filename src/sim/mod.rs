@@ -327,8 +327,9 @@ impl<'a> Runner<'a> {
                     or_stop!('run, self.flush_events(&run_dir));
                 }
                 if step % GUARD_EVERY == 0 || step == scene.steps {
-                    if let Err(v) = self.world.check(&self.limits) {
-                        failure = Some(format!("the run went unstable: {v}; {}", self.last_checkpoint_words()));
+                    let escaped = self.screen.as_ref().and_then(|s| s.escaped()).map(str::to_string);
+                    if let Some(why) = self.world.check(&self.limits).err().map(|v| v.to_string()).or(escaped) {
+                        failure = Some(format!("the run went unstable: {why}; {}", self.last_checkpoint_words()));
                         // the state at the failure, for the post-mortem
                         or_stop!('run, self.write_diagnostics(&run_dir, step, t, started, &mut last_diag));
                         break;

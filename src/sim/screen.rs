@@ -132,6 +132,8 @@ pub struct Screen {
     largest_radius_m: f64,
     pub balance: MassBalance,
     pub class_count: usize,
+    /// The first particle that left the domain where no particle can (a guard failure).
+    escaped: Option<String>,
 }
 
 impl Screen {
@@ -161,6 +163,7 @@ impl Screen {
             largest_radius_m,
             balance: MassBalance::default(),
             class_count: feed.classes.len(),
+            escaped: None,
         }
     }
 
@@ -278,7 +281,14 @@ impl Screen {
             } else if d.y < 0.0 || d.y > width || d.x < 0.0 {
                 Some((EventKind::Lost, Some(LostReason::OverWall)))
             } else if d.z > DOMAIN_HEIGHT_M {
-                Some((EventKind::Lost, Some(LostReason::OutOfDomain)))
+                // Nothing throws rock 2 m above a screen deck: a numerical failure, not a fate.
+                if self.escaped.is_none() {
+                    self.escaped = Some(format!(
+                        "particle {} left the domain at t = {t:.6e} s: {:.3} m above the deck (the domain ends at {DOMAIN_HEIGHT_M} m)",
+                        ids[i], d.z
+                    ));
+                }
+                continue;
             } else {
                 None
             };
@@ -321,6 +331,11 @@ impl Screen {
             velocity_m_s: self.frame.to_deck(v).to_array(),
             lost_reason: reason,
         }
+    }
+
+    /// The first particle that left the domain unexpectedly, as a message: the run must stop.
+    pub fn escaped(&self) -> Option<&str> {
+        self.escaped.as_deref()
     }
 
     /// Mass on the deck now per size class (terminated particles excluded), kg.

@@ -261,3 +261,27 @@ fn an_unstable_time_step_is_refused_before_the_run() {
     assert!(stderr(&out).contains("is not stable") && stderr(&out).contains("would be accepted"), "{}", stderr(&out));
     assert!(!run.exists());
 }
+
+/// A particle far out of the domain stops the run (guard), it is not a fate. The feed of
+/// tests/scenes/good/thrown-out.yaml leaves its box (centres 26 to 77 mm above the deck) at
+/// 7 m/s up the deck normal, where gravity pulls with g cos 10 deg = 9.661 m/s2: it reaches the
+/// domain's top, 2 m, after (7 - sqrt(49 - 2 g' (2 - z0))) / g' = 0.368 to 0.385 s of flight
+/// (apex 2.54 m), so the first particles fed (from t = 0) cross it by 0.40 s.
+#[test]
+fn a_particle_out_of_the_domain_stops_the_run() {
+    let run = scratch("simulate-thrown-out");
+    let out = simulate("tests/scenes/good/thrown-out.yaml", &run, "1");
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    let t: f64 = err
+        .split("left the domain at t = ")
+        .nth(1)
+        .and_then(|rest| rest.split(" s:").next())
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("{err}"));
+    assert!((0.368..0.40).contains(&t), "escape at {t} s: {err}");
+    assert!(err.contains("m above the deck (the domain ends at 2 m)"), "{err}");
+    let m = manifest(&run);
+    assert_eq!(m["status"], "failed");
+    assert!(m["error"].as_str().unwrap().contains("left the domain"), "{m}");
+}
