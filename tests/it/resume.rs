@@ -244,3 +244,25 @@ fn a_full_disk_stops_the_run_cleanly_and_it_resumes() {
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     assert_same_run(&run, &reference, "full disk, then resumed");
 }
+
+/// A checkpoint of another screenflow or schema version is refused with both versions named.
+#[test]
+fn a_checkpoint_of_another_version_is_refused() {
+    let run = scratch("resume-other-version");
+    let out = simulate(&repo().join(SCENE), &run, Some("checkpoint-write:3"));
+    assert_ne!(out.status.code(), Some(0));
+    let newest = screenflow::checkpoint::list(&run).pop().unwrap();
+    let c = screenflow::checkpoint::read(&newest).unwrap();
+    for (version, schema) in [("0.0.9", None), (env!("CARGO_PKG_VERSION"), Some("0"))] {
+        let mut header = c.header.clone();
+        header.screenflow_version = version.to_string();
+        if let Some(s) = schema {
+            header.schema_version = s.to_string();
+        }
+        screenflow::checkpoint::write(&run, &header, &c.world, &c.screen).unwrap();
+        let out = resume(&run, &[]);
+        assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+        let expected = format!("written by screenflow {version} (schema {})", header.schema_version);
+        assert!(stderr(&out).contains(&expected), "{}", stderr(&out));
+    }
+}
