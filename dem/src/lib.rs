@@ -9,12 +9,14 @@
 //! * [`World::save_state`] at any step, [`World::restore_state`] into a world built the same
 //!   way: the restored world steps on to the same bits as the saving one.
 //!
-//! Modules are the stages of a step: [`particle`] (storage, loading), [`neighbor`]
+//! Modules are the stages of a step: [`particle`] (storage, loading), [`body`] (rigid
+//! multi-sphere clumps whose sub-spheres are particles), [`neighbor`]
 //! (multi-level grid, pair list, histories), [`contact`] (material mixing and the contact
 //! models, one file each), [`wall`] (geometry and prescribed motion), [`integrate`]
 //! (velocity Verlet), [`world`] (the step), [`guard`]; and [`snapshot`] (the full state as
 //! bytes, for checkpoint and resume).
 
+pub mod body;
 pub mod contact;
 pub mod guard;
 pub mod integrate;
@@ -24,8 +26,9 @@ pub mod snapshot;
 pub mod wall;
 pub mod world;
 
+pub use body::{BodyInit, BodySet, NO_BODY};
 pub use contact::{ContactModel, Interaction, Material, MaterialTable, RollingModel};
-pub use glam::DVec3;
+pub use glam::{DQuat, DVec3};
 pub use guard::{GuardCause, GuardLimits, GuardViolation};
 pub use neighbor::Periodicity;
 pub use particle::csv::{load_particles_csv, CsvError};

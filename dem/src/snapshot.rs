@@ -19,7 +19,10 @@
 //! header      dt, skin, periodicity, wall count, material count    (must match the world)
 //! clock       step u64, forces_ready u8, forces_zeroed u8
 //! particles   n, then the columns id, position, velocity, omega, force, torque, radius,
-//!             mass, inv_mass, inv_inertia (f64), material (u16)
+//!             mass, inv_mass, inv_inertia (f64), material (u16), body (u32)
+//! bodies      m, then the columns id, position, velocity, omega, angular momentum, inertia,
+//!             inv_inertia, force, torque (vectors), orientation (x, y, z, w), mass, inv_mass;
+//!             member_start, member (u32), offset, arm (vectors), each with its count
 //! walls       per wall: shape kind and built-in geometry (must match), motion, material,
 //!             displacement, velocity
 //! neighbours  valid, builds, blocks, x_build, perm, inv, block_of, pair columns (a, b, shift;
@@ -31,8 +34,9 @@
 //! corrupt buffer gives an error, never a panic or an out-of-bounds access; float contents
 //! cannot be checked (checksums are the caller's).
 
-use glam::DVec3;
+use glam::{DQuat, DVec3};
 
+use crate::body::{BodySet, NO_BODY};
 use crate::neighbor::blocks::MAX_BLOCKS;
 use crate::neighbor::{Blocks, Carried, Pair, PairConst, PairList, Periodicity};
 use crate::particle::ParticleSet;
@@ -42,7 +46,7 @@ use crate::world::{ChunkScratch, Neighbors, PCHUNK, WallState, World};
 /// First bytes of every snapshot.
 pub const SNAPSHOT_MAGIC: [u8; 8] = *b"DEMSNAP\0";
 /// Format version written, and the only one read.
-pub const SNAPSHOT_VERSION: u32 = 1;
+pub const SNAPSHOT_VERSION: u32 = 2;
 
 /// Why a snapshot could not be restored (the world is then unchanged).
 #[derive(Clone, Debug, PartialEq)]
@@ -136,6 +140,26 @@ impl World {
             w.items(col, |w, &v| w.f64(v));
         }
         w.items(&p.material, |w, &v| w.u16(v));
+        w.items(&p.body, |w, &v| w.u32(v));
+
+        let b = &self.bodies;
+        w.len(b.len());
+        w.items(&b.id, |w, &v| w.u64(v));
+        for col in [&b.position, &b.velocity, &b.omega, &b.angmom, &b.inertia, &b.inv_inertia, &b.force, &b.torque] {
+            w.items(col, |w, &v| w.vec3(v));
+        }
+        w.items(&b.orientation, |w, q| {
+            for v in [q.x, q.y, q.z, q.w] {
+                w.f64(v);
+            }
+        });
+        for col in [&b.mass, &b.inv_mass] {
+            w.items(col, |w, &v| w.f64(v));
+        }
+        w.column(&b.member_start, |w, &v| w.u32(v));
+        w.column(&b.member, |w, &v| w.u32(v));
+        w.column(&b.offset, |w, &v| w.vec3(v));
+        w.column(&b.arm, |w, &v| w.vec3(v));
 
         for wall in &self.walls {
             w.shape(&ShapeKey::of(&wall.shape));
@@ -204,6 +228,7 @@ impl World {
         self.forces_ready = s.forces_ready;
         self.forces_zeroed = s.forces_zeroed;
         self.particles = s.particles;
+        self.bodies = s.bodies;
         for (wall, sw) in self.walls.iter_mut().zip(s.walls) {
             wall.motion = sw.motion;
             wall.material = sw.material;
@@ -222,6 +247,7 @@ struct Saved {
     forces_ready: bool,
     forces_zeroed: bool,
     particles: ParticleSet,
+    bodies: BodySet,
     walls: Vec<SavedWall>,
     nb: Neighbors,
     scratch: Vec<ChunkScratch>,
@@ -306,6 +332,32 @@ impl Saved {
             *col = r.items(n, 8, Reader::f64)?;
         }
         p.material = r.items(n, 2, Reader::u16)?;
+        p.body = r.items(n, 4, Reader::u32)?;
+
+        r.section = "bodies";
+        let m = r.len()?;
+        let mut b = BodySet::default();
+        b.id = r.items(m, 8, Reader::u64)?;
+        for col in [
+            &mut b.position,
+            &mut b.velocity,
+            &mut b.omega,
+            &mut b.angmom,
+            &mut b.inertia,
+            &mut b.inv_inertia,
+            &mut b.force,
+            &mut b.torque,
+        ] {
+            *col = r.items(m, 24, Reader::vec3)?;
+        }
+        b.orientation = r.items(m, 32, |r| Ok(DQuat::from_xyzw(r.f64()?, r.f64()?, r.f64()?, r.f64()?)))?;
+        for col in [&mut b.mass, &mut b.inv_mass] {
+            *col = r.items(m, 8, Reader::f64)?;
+        }
+        b.member_start = r.column(4, Reader::u32)?;
+        b.member = r.column(4, Reader::u32)?;
+        b.offset = r.column(24, Reader::vec3)?;
+        b.arm = r.column(24, Reader::vec3)?;
 
         r.section = "walls";
         let mut walls = Vec::with_capacity(n_walls);
@@ -369,7 +421,7 @@ impl Saved {
                 detail: format!("{} bytes after the last section", r.remaining()),
             });
         }
-        Ok(Saved { step, forces_ready, forces_zeroed, particles: p, walls, nb, scratch })
+        Ok(Saved { step, forces_ready, forces_zeroed, particles: p, bodies: b, walls, nb, scratch })
     }
 
     /// The invariants the step relies on without checking (indices into particles, pairs and
@@ -384,6 +436,7 @@ impl Saved {
                 format!("particle {i} has material {} of {n_mat}", self.particles.material[i]),
             );
         }
+        self.check_bodies(n).map_err(|detail| SnapshotError::Corrupt { section: "bodies", detail })?;
         for (i, w) in self.walls.iter().enumerate() {
             if w.material as usize >= n_mat {
                 return corrupt("walls", format!("wall {i} has material {} of {n_mat}", w.material));
@@ -408,6 +461,44 @@ impl Saved {
         if self.nb.valid {
             self.check_list(n, n_mat * n_mat)
                 .map_err(|detail| SnapshotError::Corrupt { section: "neighbour list", detail })?;
+        }
+        Ok(())
+    }
+
+    /// Member lists and particle body indices agree: each body lists distinct particles that
+    /// name it, every sub-sphere is listed by its body.
+    fn check_bodies(&self, n: usize) -> std::result::Result<(), String> {
+        let b = &self.bodies;
+        let m = b.len();
+        let ms = &b.member_start;
+        let nm = b.member.len();
+        let starts_ok = if m == 0 {
+            ms.is_empty()
+        } else {
+            ms.len() == m + 1 && ms[0] == 0 && ms.windows(2).all(|w| w[0] <= w[1]) && ms[m] as usize == nm
+        };
+        if !starts_ok || b.offset.len() != nm || b.arm.len() != nm {
+            return Err(format!(
+                "{m} bodies, {} member starts, {nm} members, {} offsets, {} arms",
+                ms.len(),
+                b.offset.len(),
+                b.arm.len()
+            ));
+        }
+        let mut listed = vec![false; n];
+        for k in 0..m {
+            for &i in &b.member[ms[k] as usize..ms[k + 1] as usize] {
+                let i = i as usize;
+                if i >= n || listed[i] || self.particles.body[i] as usize != k {
+                    return Err(format!("body {k} lists particle {i} of {n}"));
+                }
+                listed[i] = true;
+            }
+        }
+        for (i, &bi) in self.particles.body.iter().enumerate() {
+            if bi != NO_BODY && !listed[i] {
+                return Err(format!("particle {i} has body {bi} of {m} but is not listed by it"));
+            }
         }
         Ok(())
     }

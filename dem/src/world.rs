@@ -22,11 +22,14 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use glam::DVec3;
 use rayon::prelude::*;
 
+use crate::body::{BodyInit, BodySet, NO_BODY};
+
 #[cfg(target_arch = "x86_64")]
 use crate::contact::lanes::F64x4;
 use crate::contact::lanes::{Real, V3};
 use crate::contact::{self, Coeffs, ContactModel, MaterialTable, RollingModel, ROLL_CDT, ROLL_EPSD2, ROLL_NONE};
 use crate::guard::{GuardCause, GuardLimits, GuardViolation};
+use crate::integrate::rigid_richardson::{self, RigidState};
 use crate::integrate::velocity_verlet;
 use crate::neighbor::pair_list::BuildInput;
 use crate::neighbor::{Blocks, Carried, MultiLevelGrid, Pair, PairConst, PairList, Periodicity};
@@ -158,6 +161,8 @@ pub struct World {
     cfg: WorldConfig,
     materials: MaterialTable,
     pub(crate) particles: ParticleSet,
+    /// Rigid bodies; empty in a sphere-only world, which then runs none of the body code.
+    pub(crate) bodies: BodySet,
     pub(crate) walls: Vec<Wall>,
     pub(crate) nb: Neighbors,
     pub(crate) scratch: Vec<ChunkScratch>,
@@ -187,6 +192,7 @@ impl World {
             cfg,
             materials,
             particles: ParticleSet::default(),
+            bodies: BodySet::default(),
             walls: Vec::new(),
             nb: Neighbors::default(),
             scratch: Vec::new(),
@@ -214,6 +220,10 @@ impl World {
     /// Particles (velocities and angular velocities may be edited).
     pub fn particles_mut(&mut self) -> &mut ParticleSet {
         &mut self.particles
+    }
+    /// Rigid bodies (their sub-spheres are in [`Self::particles`]).
+    pub fn bodies(&self) -> &BodySet {
+        &self.bodies
     }
     /// Walls.
     pub fn walls(&self) -> &[Wall] {
@@ -323,8 +333,40 @@ impl World {
         }
     }
 
+    /// Add a rigid body (validation.md §2; see [`crate::body`]): its sub-spheres become
+    /// particles carrying its id, at x_k = X + R(q) b_k with v_k = V + ω × (x_k − X), ω_k = ω.
+    /// The mass properties are the caller's (trusted); the orientation is normalised.
+    pub fn add_body(&mut self, b: BodyInit) {
+        assert!((b.material as usize) < self.materials.len(), "body material out of range");
+        assert!(b.mass > 0.0 && !b.spheres.is_empty(), "a body needs a mass and a sphere");
+        assert!(b.inertia.min_element() >= 0.0, "negative principal moment");
+        assert!(self.particles.len() + b.spheres.len() < NO_BODY as usize && self.bodies.len() < NO_BODY as usize - 1);
+        self.invalidate_list();
+        let q = b.orientation.normalize();
+        let a = rigid_richardson::rotation(q);
+        let angmom = rigid_richardson::omega_to_angmom(b.omega, &a, b.inertia);
+        let first = self.particles.len() as u32;
+        let index = self.bodies.len() as u32;
+        for &(off, radius) in &b.spheres {
+            assert!(radius > 0.0);
+            let arm = a * off;
+            let p = ParticleInit {
+                id: b.id,
+                position: b.position + arm,
+                velocity: b.velocity + b.omega.cross(arm),
+                omega: b.omega,
+                radius,
+                material: b.material,
+            };
+            self.particles.push_sub(&p, b.mass, index);
+        }
+        self.bodies.push(&b, q, angmom, first);
+    }
+
     /// Fix particle `index` in space (infinite mass and inertia; it still feels no force).
+    /// Free spheres only (not a body's sub-sphere).
     pub fn set_fixed(&mut self, index: usize) {
+        assert!(self.particles.body[index] == NO_BODY, "set_fixed on a sub-sphere of a body");
         self.particles.inv_mass[index] = 0.0;
         self.particles.inv_inertia[index] = 0.0;
         self.particles.velocity[index] = DVec3::ZERO;
@@ -333,7 +375,9 @@ impl World {
     }
 
     /// Lock the rotation of particle `index` (infinite moment of inertia).
+    /// Free spheres only.
     pub fn lock_rotation(&mut self, index: usize) {
+        assert!(self.particles.body[index] == NO_BODY, "lock_rotation on a sub-sphere of a body");
         self.particles.inv_inertia[index] = 0.0;
         self.particles.omega[index] = DVec3::ZERO;
     }
@@ -344,27 +388,58 @@ impl World {
         self.invalidate_list();
     }
 
-    /// Remove the particles whose ids are in `ids`; survivors keep their order, their
-    /// contact histories follow them. Returns how many were removed.
+    /// Remove the particles whose ids are in `ids` (a body's id removes the whole body: its
+    /// sub-spheres carry it); survivors keep their order, their contact histories follow them.
+    /// Returns how many particles were removed.
     pub fn remove_ids(&mut self, ids: &[u64]) -> usize {
         let set: std::collections::HashSet<u64> = ids.iter().copied().collect();
         let keep: Vec<bool> = self.particles.id.iter().map(|i| !set.contains(i)).collect();
         self.remove_where_mask(&keep)
     }
 
-    /// Remove the particles for which `remove(index)` is true (same guarantees as [`Self::remove_ids`]).
+    /// Remove the particles for which `remove(index)` is true (same guarantees as
+    /// [`Self::remove_ids`]); removing one sub-sphere of a body removes the whole body.
     pub fn remove_where(&mut self, mut remove: impl FnMut(usize) -> bool) -> usize {
         let keep: Vec<bool> = (0..self.particles.len()).map(|i| !remove(i)).collect();
         self.remove_where_mask(&keep)
     }
 
     fn remove_where_mask(&mut self, keep: &[bool]) -> usize {
+        let mut body_keep = Vec::new();
+        let mut expanded;
+        let keep = if self.bodies.is_empty() {
+            keep
+        } else {
+            expanded = keep.to_vec();
+            body_keep = vec![true; self.bodies.len()];
+            for (i, &k) in keep.iter().enumerate() {
+                let b = self.particles.body[i];
+                if !k && b != NO_BODY {
+                    body_keep[b as usize] = false;
+                }
+            }
+            for (i, k) in expanded.iter_mut().enumerate() {
+                let b = self.particles.body[i];
+                if b != NO_BODY && !body_keep[b as usize] {
+                    *k = false;
+                }
+            }
+            &expanded[..]
+        };
         let removed = keep.iter().filter(|k| !**k).count();
         if removed == 0 {
             return 0;
         }
         self.invalidate_list();
         let map = self.particles.retain(keep);
+        if !body_keep.is_empty() {
+            let bmap = self.bodies.retain(&body_keep, &map);
+            for b in &mut self.particles.body {
+                if *b != NO_BODY {
+                    *b = bmap[*b as usize];
+                }
+            }
+        }
         self.nb.carried.retain_mut(|c| {
             let (a, b) = (map[c.a as usize], map[c.b as usize]);
             c.a = a;
@@ -388,7 +463,11 @@ impl World {
     }
 
     /// Kinetic energy (translational + rotational), summed over fixed chunks in chunk order.
+    /// With bodies: free spheres plus ½ M V² + ½ ω·L per body (body order).
     pub fn kinetic_energy(&self) -> f64 {
+        if !self.bodies.is_empty() {
+            return self.kinetic_energy_bodies();
+        }
         let p = &self.particles;
         let parts: Vec<f64> = (0..p.len().div_ceil(PCHUNK))
             .into_par_iter()
@@ -406,6 +485,24 @@ impl World {
         parts.iter().sum()
     }
 
+    fn kinetic_energy_bodies(&self) -> f64 {
+        let p = &self.particles;
+        let mut s = 0.0;
+        for i in 0..p.len() {
+            if p.body[i] != NO_BODY {
+                continue;
+            }
+            let inertia = if p.inv_inertia[i] > 0.0 { 1.0 / p.inv_inertia[i] } else { 0.0 };
+            let trans = if p.inv_mass[i] > 0.0 { p.mass[i] * p.velocity[i].length_squared() } else { 0.0 };
+            s += 0.5 * (trans + inertia * p.omega[i].length_squared());
+        }
+        let b = &self.bodies;
+        for k in 0..b.len() {
+            s += 0.5 * (b.mass[k] * b.velocity[k].length_squared() + b.omega[k].dot(b.angmom[k]));
+        }
+        s
+    }
+
     /// Run `n` steps.
     pub fn run(&mut self, n: u64) {
         for _ in 0..n {
@@ -420,6 +517,9 @@ impl World {
                 self.rebuild();
             }
             self.eval_forces(false, false);
+            if !self.bodies.is_empty() {
+                self.body_forces(false);
+            }
             self.forces_ready = true;
         }
         let t0 = std::time::Instant::now();
@@ -433,6 +533,82 @@ impl World {
             self.times.rebuild += t1.elapsed().as_secs_f64();
         }
         self.eval_forces(true, true);
+        if !self.bodies.is_empty() {
+            let t2 = std::time::Instant::now();
+            self.body_forces(true);
+            self.times.particles += t2.elapsed().as_secs_f64();
+        }
+    }
+
+    /// Sum the sub-sphere forces and torques of every body in member order (fixed: the same
+    /// bits on any thread count), add gravity on the body mass; with `kick`, the second half
+    /// kick of the bodies and the sub-sphere velocities from them.
+    fn body_forces(&mut self, kick: bool) {
+        let dt = self.cfg.dt;
+        let g = self.cfg.gravity;
+        let p = &mut self.particles;
+        let b = &mut self.bodies;
+        for k in 0..b.len() {
+            let (s, e) = (b.member_start[k] as usize, b.member_start[k + 1] as usize);
+            let (mut f, mut t) = (DVec3::ZERO, DVec3::ZERO);
+            for m in s..e {
+                let i = b.member[m] as usize;
+                f += p.force[i];
+                t += b.arm[m].cross(p.force[i]) + p.torque[i];
+            }
+            f += g * b.mass[k];
+            b.force[k] = f;
+            b.torque[k] = t;
+            if kick {
+                let mut st = RigidState { x: b.position[k], v: b.velocity[k], l: b.angmom[k], omega: b.omega[k], q: b.orientation[k] };
+                rigid_richardson::final_integrate(dt, &mut st, f, t, b.inv_mass[k], b.inv_inertia[k]);
+                b.velocity[k] = st.v;
+                b.angmom[k] = st.l;
+                b.omega[k] = st.omega;
+                for m in s..e {
+                    let i = b.member[m] as usize;
+                    p.velocity[i] = st.v + st.omega.cross(b.arm[m]);
+                    p.omega[i] = st.omega;
+                }
+            }
+        }
+    }
+
+    /// Initial integration of the bodies (after the particle pass, which leaves sub-spheres
+    /// to them) and the sub-sphere poses from them. Returns the largest squared displacement
+    /// of any particle since the last build (0 when the list is stale).
+    fn body_initial_integrate(&mut self) -> f64 {
+        let dt = self.cfg.dt;
+        let per = self.cfg.periodic;
+        let periodic = per.x.is_some() || per.y.is_some();
+        let p = &mut self.particles;
+        let b = &mut self.bodies;
+        for k in 0..b.len() {
+            let mut st = RigidState { x: b.position[k], v: b.velocity[k], l: b.angmom[k], omega: b.omega[k], q: b.orientation[k] };
+            rigid_richardson::initial_integrate(dt, &mut st, b.force[k], b.torque[k], b.inv_mass[k], b.inv_inertia[k]);
+            b.position[k] = st.x;
+            b.velocity[k] = st.v;
+            b.angmom[k] = st.l;
+            b.omega[k] = st.omega;
+            b.orientation[k] = st.q;
+            let a = rigid_richardson::rotation(st.q);
+            for m in b.member_start[k] as usize..b.member_start[k + 1] as usize {
+                let i = b.member[m] as usize;
+                let arm = a * b.offset[m];
+                b.arm[m] = arm;
+                let x = st.x + arm;
+                // keep the periodic image the sub-sphere is in (wrapped on its own at rebuilds)
+                p.position[i] = if periodic { p.position[i] + per.min_image(x - p.position[i]) } else { x };
+                p.velocity[i] = st.v + st.omega.cross(arm);
+                p.omega[i] = st.omega;
+            }
+        }
+        let xb = &self.nb.x_build;
+        if self.nb.valid && xb.len() == p.position.len() {
+            p.position.iter().zip(xb).fold(0.0f64, |m, (x, y)| m.max((*x - *y).length_squared()))
+        } else {
+            0.0
+        }
     }
 
     fn ensure_scratch(&mut self) -> usize {
@@ -449,7 +625,8 @@ impl World {
         let p = &mut self.particles;
         let (inv_mass, inv_inertia) = (&p.inv_mass, &p.inv_inertia);
         let x_build = &self.nb.x_build;
-        let valid = self.nb.valid && x_build.len() == p.position.len();
+        // with bodies, the displacement is measured after the body pass has placed the sub-spheres
+        let valid = self.nb.valid && x_build.len() == p.position.len() && self.bodies.is_empty();
         let body = |c: usize, pos: &mut [DVec3], vel: &mut [DVec3], om: &mut [DVec3], f: &mut [DVec3], t: &mut [DVec3], sc: &mut ChunkScratch| {
             let s = c * PCHUNK;
             let e = s + pos.len();
@@ -471,6 +648,9 @@ impl World {
             }
         }
         self.forces_zeroed = true;
+        if !self.bodies.is_empty() {
+            return self.body_initial_integrate();
+        }
         self.scratch[..nchunks].iter().fold(0.0f64, |m, s| m.max(s.max_d2))
     }
 
@@ -481,6 +661,9 @@ impl World {
         }
         let per = self.cfg.periodic;
         for x in &mut self.particles.position {
+            *x = per.wrap(*x);
+        }
+        for x in &mut self.bodies.position {
             *x = per.wrap(*x);
         }
         let n = self.particles.len();
@@ -533,6 +716,9 @@ impl World {
                     c.a = nb.inv[c.a as usize];
                     c.b = nb.inv[c.b as usize];
                 }
+                for m in &mut self.bodies.member {
+                    *m = nb.inv[*m as usize];
+                }
                 let mut wh = Vec::new();
                 for sc in &mut self.scratch {
                     wh.append(&mut sc.hist);
@@ -560,6 +746,7 @@ impl World {
             material: &p.material,
             n_materials: self.materials.len(),
             block: &nb.block_of,
+            body: if self.bodies.is_empty() { None } else { Some(&p.body) },
         };
         nb.list.build(&nb.grid, &inp, skin, &per, &nb.blocks);
         nb.list.attach_history(&nb.carried, n);
@@ -641,6 +828,8 @@ impl World {
         };
         let phases = self.nb.blocks.phases();
         let (x, rad, mass, inv_mass, inv_inertia, mat) = (&p.position, &p.radius, &p.mass, &p.inv_mass, &p.inv_inertia, &p.material);
+        let pbody = &p.body;
+        let has_bodies = !self.bodies.is_empty();
         let walls = &self.walls;
         let materials = &self.materials;
         let gravity = self.cfg.gravity;
@@ -693,13 +882,27 @@ impl World {
                     }
                 }
             }
-            // Gravity and the second half kick.
-            for l in 0..force.len() {
-                let i = base + l;
-                let f = force[l] + gravity * mass[i];
-                force[l] = f;
-                if kick {
-                    velocity_verlet::final_integrate(dt, &mut vel[l], &mut om[l], f, torque[l], inv_mass[i], inv_inertia[i]);
+            // Gravity and the second half kick (sub-spheres: their body's, see `body_forces`).
+            if has_bodies {
+                for l in 0..force.len() {
+                    let i = base + l;
+                    if pbody[i] != NO_BODY {
+                        continue;
+                    }
+                    let f = force[l] + gravity * mass[i];
+                    force[l] = f;
+                    if kick {
+                        velocity_verlet::final_integrate(dt, &mut vel[l], &mut om[l], f, torque[l], inv_mass[i], inv_inertia[i]);
+                    }
+                }
+            } else {
+                for l in 0..force.len() {
+                    let i = base + l;
+                    let f = force[l] + gravity * mass[i];
+                    force[l] = f;
+                    if kick {
+                        velocity_verlet::final_integrate(dt, &mut vel[l], &mut om[l], f, torque[l], inv_mass[i], inv_inertia[i]);
+                    }
                 }
             }
         };
@@ -842,6 +1045,22 @@ impl World {
             let s2 = p.velocity[i].length_squared();
             if s2 > limits.max_speed * limits.max_speed {
                 consider(p.id[i], 2, GuardCause::Speed { speed: s2.sqrt(), limit: limits.max_speed });
+            }
+        }
+        let bs = &self.bodies;
+        for k in 0..bs.len() {
+            let q = bs.orientation[k];
+            let fields = [
+                ("body position", bs.position[k]),
+                ("body velocity", bs.velocity[k]),
+                ("body angular velocity", bs.omega[k]),
+                ("body angular momentum", bs.angmom[k]),
+                ("body orientation", DVec3::new(q.x, q.y, q.z + q.w)),
+                ("body force", bs.force[k]),
+                ("body torque", bs.torque[k]),
+            ];
+            if let Some((name, _)) = fields.iter().find(|(_, v)| !v.is_finite()) {
+                consider(bs.id[k], 0, GuardCause::NonFinite { field: name });
             }
         }
         let pairs: &[Pair] = if self.nb.valid { &self.nb.list.pairs } else { &[] };

@@ -1,5 +1,7 @@
 //! Time integration. Spheres: velocity Verlet in the LAMMPS/LIGGGHTS order
-//! ([`velocity_verlet`]). Clumps (rigid multi-sphere bodies, validation.md §2.4) will add a
-//! body integrator next to it.
+//! ([`velocity_verlet`]). Rigid multi-sphere bodies: velocity Verlet of the centre of mass,
+//! angular momentum in the space frame and the Richardson quaternion update of LIGGGHTS
+//! `fix multisphere` ([`rigid_richardson`], validation.md §2.4).
 
+pub mod rigid_richardson;
 pub mod velocity_verlet;

@@ -88,6 +88,9 @@ pub struct BuildInput<'a> {
     pub n_materials: usize,
     /// Block of each particle.
     pub block: &'a [u16],
+    /// Body of each particle (`None` in a world without bodies): two sub-spheres of one body
+    /// are never listed.
+    pub body: Option<&'a [u32]>,
 }
 
 const BUILD_CHUNK: usize = 1024;
@@ -107,6 +110,11 @@ impl PairList {
                 let xp = inp.pos[p];
                 let rp = inp.radius[p];
                 grid.for_candidates(p, xp, rp, skin, |q, code| {
+                    if let Some(body) = inp.body {
+                        if body[p] == body[q] && body[p] != crate::body::NO_BODY {
+                            return;
+                        }
+                    }
                     let d = xp - inp.pos[q] + shifts[code as usize];
                     let cut = rp + inp.radius[q] + skin;
                     if d.length_squared() < cut * cut {

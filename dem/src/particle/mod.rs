@@ -1,8 +1,10 @@
 //! Particle storage: a struct of arrays ([`ParticleSet`]), one column per field.
 //!
-//! Spheres only for now. Solid-sphere inertia I = 2/5 m R² (scalar); `inv_inertia = 0` locks
-//! rotation and `inv_mass = 0` fixes a particle in place (frozen partner: m* = m_other,
-//! validation.md §1.1). Clumps will add a body layer whose sub-spheres live here as well.
+//! Free spheres and the sub-spheres of rigid bodies ([`crate::body`]). Solid-sphere inertia
+//! I = 2/5 m R² (scalar); `inv_inertia = 0` locks rotation and `inv_mass = 0` fixes a particle in
+//! place (frozen partner: m* = m_other, validation.md §1.1). A sub-sphere has its body's index in
+//! `body_indices()` (free spheres: [`crate::body::NO_BODY`]), its body's id and mass, and
+//! `inv_inertia = 0`; the body integrator sets its position, velocity and angular velocity.
 //!
 //! Indices into the columns change when the world re-sorts particles spatially (at neighbour
 //! list rebuilds) or removes particles (compaction that keeps the order of the survivors);
@@ -11,6 +13,8 @@
 pub mod csv;
 
 use glam::DVec3;
+
+use crate::body::NO_BODY;
 
 /// Stable identity of a particle (unique within a world).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -54,6 +58,8 @@ pub struct ParticleSet {
     pub(crate) inv_mass: Vec<f64>,
     pub(crate) inv_inertia: Vec<f64>,
     pub(crate) material: Vec<u16>,
+    /// Body index of each particle ([`NO_BODY`] for a free sphere).
+    pub(crate) body: Vec<u32>,
 }
 
 impl ParticleSet {
@@ -109,7 +115,18 @@ impl ParticleSet {
     pub fn materials(&self) -> &[u16] {
         &self.material
     }
-    /// Mutable velocities (changing them needs no neighbour rebuild).
+    /// Body index of each particle ([`NO_BODY`] for a free sphere): the body of a wall or pair
+    /// contact's particle is `world.bodies()` at this index.
+    pub fn body_indices(&self) -> &[u32] {
+        &self.body
+    }
+    /// Body of particle `i`, if it is a sub-sphere.
+    pub fn body_of(&self, i: usize) -> Option<usize> {
+        let b = self.body[i];
+        (b != NO_BODY).then_some(b as usize)
+    }
+    /// Mutable velocities (changing them needs no neighbour rebuild; a sub-sphere's are
+    /// overwritten from its body at the next step).
     pub fn velocities_mut(&mut self) -> &mut [DVec3] {
         &mut self.velocity
     }
@@ -136,6 +153,23 @@ impl ParticleSet {
         self.inv_mass.push(1.0 / mass);
         self.inv_inertia.push(1.0 / inertia);
         self.material.push(p.material);
+        self.body.push(NO_BODY);
+    }
+
+    /// A sub-sphere of body `body` of mass `body_mass` (see the module doc).
+    pub(crate) fn push_sub(&mut self, p: &ParticleInit, body_mass: f64, body: u32) {
+        self.id.push(p.id);
+        self.position.push(p.position);
+        self.velocity.push(p.velocity);
+        self.omega.push(p.omega);
+        self.force.push(DVec3::ZERO);
+        self.torque.push(DVec3::ZERO);
+        self.radius.push(p.radius);
+        self.mass.push(body_mass);
+        self.inv_mass.push(1.0 / body_mass);
+        self.inv_inertia.push(0.0);
+        self.material.push(p.material);
+        self.body.push(body);
     }
 
     /// Reorder all columns: new index `k` takes old index `perm[k]`.
@@ -155,6 +189,7 @@ impl ParticleSet {
         apply(&mut self.inv_mass, perm);
         apply(&mut self.inv_inertia, perm);
         apply(&mut self.material, perm);
+        apply(&mut self.body, perm);
     }
 
     /// Keep the particles with `keep[i]`, in their order. Returns old index -> new index
@@ -181,7 +216,7 @@ impl ParticleSet {
         macro_rules! c {
             ($($f:ident),*) => { $( compact(&mut self.$f, keep); )* };
         }
-        c!(id, position, velocity, omega, force, torque, radius, mass, inv_mass, inv_inertia, material);
+        c!(id, position, velocity, omega, force, torque, radius, mass, inv_mass, inv_inertia, material, body);
         map
     }
 }

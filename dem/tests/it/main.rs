@@ -2,6 +2,7 @@
 //! Expected numbers come from the closed forms and tables of
 //! shared/reference/validation.md; each tolerance is justified where it is asserted.
 
+mod clumps;
 mod common;
 mod determinism;
 mod friction;

@@ -318,3 +318,67 @@ fn restore_of_corrupted_bytes_never_panics() {
     }
     assert!(ok > 0 && err > 0, "{ok} restored, {err} rejected");
 }
+
+/// A world of rigid bodies (their state, member lists, the sub-spheres' body column) resumes
+/// to the same bits: saved between rebuilds into a world without particles, stepped on, then
+/// a body removed in both (its id removes all its sub-spheres) and stepped on again.
+#[test]
+fn resume_clump_bed_bit_identical() {
+    let mut a = crate::clumps::clump_bed(5, 5, 2);
+    a.run(12_000);
+    step_until(&mut a, false);
+    let st = a.contact_stats();
+    assert!(st.pair_contacts > 5 && st.wall_contacts > 15, "clump bed not in contact: {st:?}");
+    let snap = a.save_state();
+    let mut b = crate::clumps::clump_bed(5, 5, 0);
+    b.restore_state(&snap).unwrap();
+    assert!(b.save_state() == snap, "a restored clump world re-serialises to other bytes");
+    assert_same(&a, &b, "clumps, right after the restore");
+    let rebuilds = run_both(&mut a, &mut b, 2000, "clumps");
+    assert!(rebuilds >= 2, "only {rebuilds} rebuilds after the restore");
+    let (id, nb, np) = (a.bodies().ids()[3], a.bodies().len(), a.particles().len());
+    let k = a.bodies().members(3).len();
+    assert_eq!(a.remove_ids(&[id]), k);
+    assert_eq!(b.remove_ids(&[id]), k);
+    assert_eq!((a.bodies().len(), a.particles().len()), (nb - 1, np - k));
+    assert!(a.particles().index_of(id).is_none() && a.bodies().index_of(id).is_none());
+    run_both(&mut a, &mut b, 1000, "clumps, a body removed");
+}
+
+/// Every byte of a clump world's snapshot altered in turn: `Err` or a world that steps
+/// without a panic (member lists and body indices are checked on restore).
+#[test]
+fn restore_of_corrupted_clump_bytes_never_panics() {
+    let mut a = crate::clumps::clump_bed(2, 2, 1);
+    a.run(300);
+    let snap = a.save_state();
+    assert!(a.bodies().len() >= 3);
+    let limits = GuardLimits { max_overlap_fraction: 0.5, max_speed: 20.0 };
+    let mut w = crate::clumps::clump_bed(2, 2, 0);
+    let (mut ok, mut err) = (0, 0);
+    for i in 0..snap.len() {
+        for mask in [0x01u8, 0x80, 0xff] {
+            let mut v = snap.clone();
+            v[i] ^= mask;
+            match w.restore_state(&v) {
+                Err(_) => err += 1,
+                Ok(()) => {
+                    ok += 1;
+                    let _ = (w.contact_stats(), w.wall_contacts(), w.kinetic_energy());
+                    for _ in 0..5 {
+                        let p = w.particles();
+                        let sane = w.check(&limits).is_ok()
+                            && p.positions().iter().all(|x| x.abs().max_element() < 1.0)
+                            && p.radii().iter().all(|&r| r > 1e-4 && r < 1e-2)
+                            && w.bodies().masses().iter().all(|&m| m > 1e-7 && m < 1.0);
+                        if !sane {
+                            break;
+                        }
+                        w.step();
+                    }
+                }
+            }
+        }
+    }
+    assert!(ok > 0 && err > 0, "{ok} restored, {err} rejected");
+}

@@ -1,0 +1,200 @@
+//! Rigid multi-sphere bodies (clumps) as LIGGGHTS `fix multisphere` (validation.md §2):
+//! [`BodyInit`] to insert one, [`BodySet`] the struct of arrays of their state.
+//!
+//! A body is a rigid set of sub-spheres. The sub-spheres live in the [`crate::ParticleSet`]
+//! like free spheres (the neighbour list, walls and contact kernels are the same code) and
+//! carry the body's id in `ids()` and its index in `body_indices()`; pairs of sub-spheres of one
+//! body are never listed. Their mass columns hold the body mass (`masses()`, `inv_masses()`),
+//! so the contact effective mass m* is the body's (§2.3), and `inv_inertias()` is 0 (their
+//! rotation is the body's). Their `forces()` / `torques()` are the contact forces and torques
+//! only (gravity acts on the body mass once).
+//!
+//! The caller computes the mass properties (mass, principal moments, the sub-sphere offsets in
+//! the principal frame from the centre of mass); dem trusts them.
+//!
+//! Body indices are stable except on removal (compaction that keeps the order of the
+//! survivors); particles are re-sorted at rebuilds but a body lists its sub-spheres in the
+//! order of its [`BodyInit::spheres`], so its force sum has a fixed order on any thread count.
+
+use glam::{DQuat, DVec3};
+
+/// Body index of a free sphere in [`crate::ParticleSet::body_indices`].
+pub const NO_BODY: u32 = u32::MAX;
+
+/// Everything needed to insert one rigid body.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BodyInit {
+    /// Stable id (unique among bodies and free spheres); all its sub-spheres carry it.
+    pub id: u64,
+    /// Centre of mass (space frame), m.
+    pub position: DVec3,
+    /// Centre-of-mass velocity, m/s.
+    pub velocity: DVec3,
+    /// Angular velocity (space frame), rad/s.
+    pub omega: DVec3,
+    /// Orientation: rotation from the body (principal) frame to the space frame (normalised
+    /// on insertion).
+    pub orientation: DQuat,
+    /// Mass, kg.
+    pub mass: f64,
+    /// Principal moments of inertia (body frame = principal axes), kg m².
+    pub inertia: DVec3,
+    /// Sub-spheres: (offset of the centre from the centre of mass in the body frame, radius).
+    pub spheres: Vec<(DVec3, f64)>,
+    /// Index into the world's material table (all sub-spheres).
+    pub material: u16,
+}
+
+/// Struct-of-arrays storage of the bodies (read through [`crate::World::bodies`]).
+#[derive(Clone, Debug, Default)]
+pub struct BodySet {
+    pub(crate) id: Vec<u64>,
+    pub(crate) position: Vec<DVec3>,
+    pub(crate) velocity: Vec<DVec3>,
+    pub(crate) omega: Vec<DVec3>,
+    pub(crate) angmom: Vec<DVec3>,
+    pub(crate) orientation: Vec<DQuat>,
+    pub(crate) mass: Vec<f64>,
+    pub(crate) inv_mass: Vec<f64>,
+    pub(crate) inertia: Vec<DVec3>,
+    pub(crate) inv_inertia: Vec<DVec3>,
+    /// Total force of the last evaluation (contacts + gravity on the body mass).
+    pub(crate) force: Vec<DVec3>,
+    /// Total torque about the centre of mass of the last evaluation.
+    pub(crate) torque: Vec<DVec3>,
+    /// Sub-spheres of body b: `member_start[b]..member_start[b + 1]` in the member columns.
+    pub(crate) member_start: Vec<u32>,
+    /// Particle index of each sub-sphere (updated when particles are re-sorted).
+    pub(crate) member: Vec<u32>,
+    /// Offset of each sub-sphere in the body frame.
+    pub(crate) offset: Vec<DVec3>,
+    /// Offset rotated into the space frame at the current orientation (the torque arm).
+    pub(crate) arm: Vec<DVec3>,
+}
+
+impl BodySet {
+    /// Number of bodies.
+    pub fn len(&self) -> usize {
+        self.id.len()
+    }
+    /// True if there are none.
+    pub fn is_empty(&self) -> bool {
+        self.id.is_empty()
+    }
+    /// Ids, by body index.
+    pub fn ids(&self) -> &[u64] {
+        &self.id
+    }
+    /// Centres of mass (wrapped into the periodic box at every neighbour rebuild).
+    pub fn positions(&self) -> &[DVec3] {
+        &self.position
+    }
+    /// Centre-of-mass velocities.
+    pub fn velocities(&self) -> &[DVec3] {
+        &self.velocity
+    }
+    /// Angular velocities (space frame).
+    pub fn omegas(&self) -> &[DVec3] {
+        &self.omega
+    }
+    /// Angular momenta about the centre of mass (space frame).
+    pub fn angular_momenta(&self) -> &[DVec3] {
+        &self.angmom
+    }
+    /// Orientations (body frame → space frame, unit quaternions).
+    pub fn orientations(&self) -> &[DQuat] {
+        &self.orientation
+    }
+    /// Masses.
+    pub fn masses(&self) -> &[f64] {
+        &self.mass
+    }
+    /// Principal moments of inertia.
+    pub fn inertias(&self) -> &[DVec3] {
+        &self.inertia
+    }
+    /// Total forces of the last evaluation (contacts and gravity).
+    pub fn forces(&self) -> &[DVec3] {
+        &self.force
+    }
+    /// Total torques about the centres of mass of the last evaluation.
+    pub fn torques(&self) -> &[DVec3] {
+        &self.torque
+    }
+    /// Current particle indices of the sub-spheres of body `b`, in the order of its
+    /// [`BodyInit::spheres`].
+    pub fn members(&self, b: usize) -> &[u32] {
+        &self.member[self.member_start[b] as usize..self.member_start[b + 1] as usize]
+    }
+    /// Index of the body with id `id` (linear scan).
+    pub fn index_of(&self, id: u64) -> Option<usize> {
+        self.id.iter().position(|&x| x == id)
+    }
+
+    /// Append a body whose sub-spheres are particles `first..first + spheres.len()`.
+    pub(crate) fn push(&mut self, b: &BodyInit, q: DQuat, angmom: DVec3, first: u32) {
+        let inv = |x: f64| if x > 0.0 { 1.0 / x } else { 0.0 };
+        if self.member_start.is_empty() {
+            self.member_start.push(0);
+        }
+        let a = crate::integrate::rigid_richardson::rotation(q);
+        for (k, &(off, _)) in b.spheres.iter().enumerate() {
+            self.member.push(first + k as u32);
+            self.offset.push(off);
+            self.arm.push(a * off);
+        }
+        self.member_start.push(self.member.len() as u32);
+        self.id.push(b.id);
+        self.position.push(b.position);
+        self.velocity.push(b.velocity);
+        self.omega.push(b.omega);
+        self.angmom.push(angmom);
+        self.orientation.push(q);
+        self.mass.push(b.mass);
+        self.inv_mass.push(1.0 / b.mass);
+        self.inertia.push(b.inertia);
+        self.inv_inertia.push(DVec3::new(inv(b.inertia.x), inv(b.inertia.y), inv(b.inertia.z)));
+        self.force.push(DVec3::ZERO);
+        self.torque.push(DVec3::ZERO);
+    }
+
+    /// Keep the bodies with `keep[b]` (in order) and renumber their members by `particle_map`
+    /// (old particle index → new). Returns old body index → new (`NO_BODY` for removed ones).
+    pub(crate) fn retain(&mut self, keep: &[bool], particle_map: &[u32]) -> Vec<u32> {
+        let mut map = vec![NO_BODY; keep.len()];
+        let (mut member, mut offset, mut arm, mut start) = (Vec::new(), Vec::new(), Vec::new(), vec![0u32]);
+        let mut n = 0u32;
+        for b in 0..keep.len() {
+            if !keep[b] {
+                continue;
+            }
+            map[b] = n;
+            n += 1;
+            for k in self.member_start[b] as usize..self.member_start[b + 1] as usize {
+                member.push(particle_map[self.member[k] as usize]);
+                offset.push(self.offset[k]);
+                arm.push(self.arm[k]);
+            }
+            start.push(member.len() as u32);
+        }
+        fn compact<T: Copy>(v: &mut Vec<T>, keep: &[bool]) {
+            let mut w = 0;
+            for r in 0..v.len() {
+                if keep[r] {
+                    v[w] = v[r];
+                    w += 1;
+                }
+            }
+            v.truncate(w);
+        }
+        macro_rules! c {
+            ($($f:ident),*) => { $( compact(&mut self.$f, keep); )* };
+        }
+        c!(id, position, velocity, omega, angmom, orientation, mass, inv_mass, inertia, inv_inertia, force, torque);
+        self.member = member;
+        self.offset = offset;
+        self.arm = arm;
+        self.member_start = if n == 0 { Vec::new() } else { start };
+        map
+    }
+}
