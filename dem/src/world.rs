@@ -14,6 +14,12 @@
 //! 4. per particle (parallel): wall contacts (in wall, then feature-key order), gravity,
 //!    second half kick.
 //!
+//! Rigid bodies ([`crate::body`], only when there are any): after 1, each body does its half
+//! kick, drift and Richardson orientation update and places its sub-spheres (then the
+//! displacement is measured); after 4, it sums its sub-spheres' forces and torques in member
+//! order, adds gravity on its mass, does its second half kick and sets the sub-sphere
+//! velocities ([`crate::integrate::rigid_richardson`]).
+//!
 //! Determinism: no float reduction depends on the thread count (sums are per particle in a
 //! fixed order; the kinetic energy sums fixed chunks in chunk order; maxima are exact).
 
@@ -383,6 +389,7 @@ impl World {
     }
 
     /// Move particle `index` (the neighbour list is rebuilt before the next force evaluation).
+    /// A sub-sphere of a body is put back by its body at the next step.
     pub fn set_position(&mut self, index: usize, x: DVec3) {
         self.particles.position[index] = x;
         self.invalidate_list();
@@ -1020,7 +1027,7 @@ impl World {
         st
     }
 
-    /// The guard: the first particle (smallest id) with a non-finite state, an overlap beyond
+    /// The guard: the first particle or body (smallest id) with a non-finite state, an overlap beyond
     /// `limits.max_overlap_fraction` of its radius (the smaller radius of the pair), or a speed
     /// beyond `limits.max_speed`. Cheap (one pass over particles and pairs); call it every N
     /// steps and stop the run (exit 1) on `Err`.

@@ -394,3 +394,33 @@ fn clump_bed_same_bits_on_one_and_two_threads() {
         assert!(s1 == s2, "states differ on 1 and 2 threads");
     }
 }
+
+/// A spinning dumbbell crossing the periodic y boundary several times (no gravity, no walls):
+/// its sub-spheres stay rigidly 2R apart (minimum image, to 1e-15 m), the centre of mass stays
+/// in the box after each rebuild, and rebuilds come only from motion (about one per skin/2 of
+/// travel of the fastest sub-sphere), not at every step from an image jump.
+#[test]
+fn body_crosses_periodic_boundary() {
+    let ly = 0.02;
+    let mut c = cfg(1e-5, DVec3::ZERO);
+    c.periodic = Periodicity { x: None, y: Some((0.0, ly)) };
+    let mut w = World::new(c, table1(material(E_STUDY, NU_STUDY, RHO), 0.3, 0.5, 0.0));
+    let mut b = dumbbell(1, DVec3::new(0.0, 0.018, 0.0), DVec3::new(0.0, 1.0, 0.0), DQuat::IDENTITY, R);
+    b.omega = DVec3::new(0.0, 0.0, 50.0);
+    w.add_body(b);
+    let per = w.config().periodic;
+    let mut worst = 0.0f64;
+    for _ in 0..10_000 {
+        w.step();
+        let p = w.particles();
+        let d = per.min_image(p.positions()[1] - p.positions()[0]);
+        worst = worst.max((d.length() - 2.0 * R).abs());
+    }
+    let y = w.bodies().positions()[0].y;
+    // 0.1 s at 1 m/s = 5 box lengths; fastest sub-sphere 1 + 50 · 2 mm = 1.1 m/s over skin/2 = 0.5 mm
+    let builds = w.neighbor_builds();
+    println!("periodic crossing: |d| − 2R up to {worst:.1e} m, {builds} rebuilds, COM y {y:.4}");
+    assert!(worst < 1e-15, "sub-spheres {worst:e} m off their rigid distance");
+    assert!(builds < 300, "{builds} rebuilds for 0.11 m of travel");
+    assert!(y > -0.001 && y < ly + 0.001, "COM y = {y} outside the box");
+}
