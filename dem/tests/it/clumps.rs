@@ -424,3 +424,25 @@ fn body_crosses_periodic_boundary() {
     assert!(builds < 300, "{builds} rebuilds for 0.11 m of travel");
     assert!(y > -0.001 && y < ly + 0.001, "COM y = {y} outside the box");
 }
+
+/// The guard names a body by its id: a non-finite body state (here a NaN spin, which its
+/// sub-spheres inherit) and an overlap of a sub-sphere with the floor beyond the limit.
+#[test]
+fn guard_reports_bodies_by_id() {
+    let limits = GuardLimits { max_overlap_fraction: 0.05, max_speed: 50.0 };
+    let mut w = floor_world(1e-5, DVec3::ZERO, 0.3, 0.5, 0.0, RollingModel::None);
+    w.add_body(triangle(5, DVec3::new(0.0, 0.0, 0.01), DVec3::ZERO, DQuat::IDENTITY, R));
+    let mut bad = triangle(6, DVec3::new(0.02, 0.0, 0.01), DVec3::ZERO, DQuat::IDENTITY, R);
+    bad.omega = DVec3::new(f64::NAN, 0.0, 0.0);
+    w.add_body(bad);
+    w.step();
+    let v = w.check(&limits).unwrap_err();
+    assert_eq!(v.particle_id, 6);
+    assert!(matches!(v.cause, GuardCause::NonFinite { .. }), "{v}");
+    let mut w = floor_world(1e-5, DVec3::ZERO, 0.3, 0.5, 0.0, RollingModel::None);
+    w.add_body(triangle(7, DVec3::new(0.0, 0.0, 0.9 * R), DVec3::ZERO, DQuat::IDENTITY, R));
+    w.step();
+    let v = w.check(&limits).unwrap_err();
+    assert_eq!(v.particle_id, 7);
+    assert!(matches!(v.cause, GuardCause::Overlap { partner: None, .. }), "{v}");
+}
