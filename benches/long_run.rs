@@ -28,6 +28,9 @@ fn main() {
     let factor = 10.0;
     scene.duration_s *= factor;
     scene.steps = (scene.duration_s / scene.dt_s).round() as u64;
+    if let Some(feed) = &mut scene.feed {
+        feed.stop_s = scene.duration_s; // the feed runs to the end, as in the scene
+    }
     scene.outputs.checkpoint = Some(screenflow::scene::model::CheckpointOutput { interval_s: 1.0 });
     let out = std::env::temp_dir().join(format!("screenflow-bench-long-run-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);

@@ -62,6 +62,24 @@ pub struct ClassReport {
     pub particle_mass_kg: f64,
     pub particles_per_s: f64,
     pub rayleigh_time_s: f64,
+    /// The class's clump templates as scaled to it (empty for spheres).
+    pub clumps: Vec<ClumpReport>,
+}
+
+/// Mass properties of a template scaled to a class (its sieve size is the class size).
+#[derive(Debug, Clone, Serialize)]
+pub struct ClumpReport {
+    pub template: String,
+    pub mass_share: f64,
+    pub spheres: usize,
+    /// Template units to metres.
+    pub scale: f64,
+    pub volume_m3: f64,
+    pub mass_kg: f64,
+    pub principal_inertia_kg_m2: [f64; 3],
+    pub bounding_radius_m: f64,
+    pub equivalent_radius_m: f64,
+    pub smallest_sphere_radius_m: f64,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -112,13 +130,35 @@ pub fn report(scene: &Scene) -> Report {
     if let Some(feed) = &scene.feed {
         let m = &scene.materials[feed.material];
         for class in &feed.classes {
-            kinds.push(ParticleKind { material: feed.material, radius_m: class.radius_m });
+            // a clump's contacts are its spheres': the smallest one sets the Rayleigh time
+            let contact_radius = class
+                .clumps
+                .iter()
+                .flat_map(|k| k.spheres_m.iter().map(|s| s[3]))
+                .fold(if class.clumps.is_empty() { class.radius_m } else { f64::INFINITY }, f64::min);
+            kinds.push(ParticleKind { material: feed.material, radius_m: contact_radius });
             classes.push(ClassReport {
                 size_mm: class.size_m * 1e3,
                 mass_percent: class.mass_fraction * 100.0,
                 particle_mass_kg: class.particle_mass_kg,
                 particles_per_s: class.particles_per_s,
-                rayleigh_time_s: rayleigh(m, class.radius_m),
+                rayleigh_time_s: rayleigh(m, contact_radius),
+                clumps: class
+                    .clumps
+                    .iter()
+                    .map(|k| ClumpReport {
+                        template: k.template.clone(),
+                        mass_share: k.mass_share,
+                        spheres: k.spheres_m.len(),
+                        scale: k.scale,
+                        volume_m3: k.volume_m3,
+                        mass_kg: k.mass_kg,
+                        principal_inertia_kg_m2: k.principal_inertia_kg_m2,
+                        bounding_radius_m: k.bounding_radius_m,
+                        equivalent_radius_m: k.equivalent_radius_m,
+                        smallest_sphere_radius_m: k.spheres_m.iter().map(|s| s[3]).fold(f64::INFINITY, f64::min),
+                    })
+                    .collect(),
             });
         }
     }
@@ -315,6 +355,42 @@ pub fn render_text(r: &Report) -> String {
         }
         let total: f64 = r.classes.iter().map(|c| c.particles_per_s).sum();
         let _ = writeln!(s, "  particles fed per second: {total:.0}");
+        if r.classes.iter().any(|c| !c.clumps.is_empty()) {
+            let _ = writeln!(s, "\nclump templates, scaled so that their sieve size is the class size:");
+            let _ = writeln!(
+                s,
+                "  {:>8}  {:<12} {:>6} {:>7}  {:>10}  {:>9}  {:>9}  {:>9}  {:>27}",
+                "size mm",
+                "template",
+                "share",
+                "spheres",
+                "mass g",
+                "R_bound mm",
+                "R_eq mm",
+                "r_min mm",
+                "I1 I2 I3 kg m2"
+            );
+            for c in &r.classes {
+                for k in &c.clumps {
+                    let i = k.principal_inertia_kg_m2;
+                    let _ = writeln!(
+                        s,
+                        "  {:>8.1}  {:<12} {:>6.3} {:>7}  {:>10.4}  {:>9.3}  {:>9.3}  {:>9.3}  {:.2e} {:.2e} {:.2e}",
+                        c.size_mm,
+                        k.template,
+                        k.mass_share,
+                        k.spheres,
+                        k.mass_kg * 1e3,
+                        k.bounding_radius_m * 1e3,
+                        k.equivalent_radius_m * 1e3,
+                        k.smallest_sphere_radius_m * 1e3,
+                        i[0],
+                        i[1],
+                        i[2]
+                    );
+                }
+            }
+        }
     }
     if let Some(p) = &r.initial_particles {
         let _ = writeln!(

@@ -25,14 +25,20 @@ pub const FEED_STREAM: u64 = 1;
 pub struct NewParticle {
     pub id: u64,
     pub class: u16,
+    /// For a clump: the index of its template in the class's `clumps`.
+    pub clump: Option<u16>,
     pub position_m: DVec3,
     pub velocity_m_s: DVec3,
     pub radius_m: f64,
     pub mass_kg: f64,
 }
 
+/// One stream of the feed: a sphere class, or one template of a clump class (each template has
+/// its share of the class's mass, so each is fed exactly in mass like a class).
 #[derive(Debug, Clone)]
 struct Class {
+    class: u16,
+    clump: Option<u16>,
     per_s: f64,
     radius_m: f64,
     mass_kg: f64,
@@ -50,18 +56,40 @@ pub struct Feeder {
     rng: ChaCha8Rng,
 }
 
+/// The feed streams in class order; a clump class has one per template, in template order.
+fn streams(feed: &Feed) -> Vec<Class> {
+    let mut out = Vec::new();
+    for (k, c) in feed.classes.iter().enumerate() {
+        if c.clumps.is_empty() {
+            out.push(Class {
+                class: k as u16,
+                clump: None,
+                per_s: c.particles_per_s,
+                radius_m: c.radius_m,
+                mass_kg: c.particle_mass_kg,
+            });
+        }
+        for (t, clump) in c.clumps.iter().enumerate() {
+            out.push(Class {
+                class: k as u16,
+                clump: Some(t as u16),
+                per_s: clump.particles_per_s,
+                radius_m: clump.bounding_radius_m,
+                mass_kg: clump.mass_kg,
+            });
+        }
+    }
+    out
+}
+
 impl Feeder {
     /// A feeder for `feed`; ids start at `first_id`.
     pub fn new(feed: &Feed, seed: u64, first_id: u64) -> Self {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         rng.set_stream(FEED_STREAM);
         Feeder {
-            classes: feed
-                .classes
-                .iter()
-                .map(|c| Class { per_s: c.particles_per_s, radius_m: c.radius_m, mass_kg: c.particle_mass_kg })
-                .collect(),
-            fed: vec![0; feed.classes.len()],
+            classes: streams(feed),
+            fed: vec![0; streams(feed).len()],
             box_min: DVec3::from(feed.box_min_m),
             box_max: DVec3::from(feed.box_max_m),
             velocity: DVec3::from(feed.initial_velocity_m_s),
@@ -71,7 +99,7 @@ impl Feeder {
         }
     }
 
-    /// Particles of `class` scheduled by time `t`.
+    /// Particles of stream `class` scheduled by time `t`.
     pub fn scheduled(&self, class: usize, t: f64) -> u64 {
         (self.classes[class].per_s * t.min(self.stop_s).max(0.0)).floor() as u64
     }
@@ -98,7 +126,8 @@ impl Feeder {
                 let class = &self.classes[k];
                 created.push(NewParticle {
                     id: self.next_id,
-                    class: k as u16,
+                    class: class.class,
+                    clump: class.clump,
                     position_m: position,
                     velocity_m_s: self.velocity,
                     radius_m: class.radius_m,
@@ -171,6 +200,7 @@ mod tests {
                 radius_m,
                 particle_mass_kg,
                 particles_per_s: 1.0 * fraction / particle_mass_kg,
+                clumps: Vec::new(),
             }
         };
         Feed {

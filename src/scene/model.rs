@@ -157,10 +157,35 @@ pub struct SizeClass {
     /// Share of the feed mass, 0 to 1.
     pub mass_fraction: f64,
     pub shape: ParticleShape,
-    /// Radius of a spherical particle of the class, m.
+    /// Radius of a spherical particle of the class; for clumps, the largest bounding radius
+    /// (centre of mass to surface) of its templates, m.
     pub radius_m: f64,
+    /// Mass of one particle; for clumps, the mean over the class's particles.
     pub particle_mass_kg: f64,
     /// Particles fed per second at the scene's rate.
+    pub particles_per_s: f64,
+    /// For clumps: each template as scaled for this class, with its share of the class's mass.
+    pub clumps: Vec<ClassClump>,
+}
+
+/// A clump template scaled to a size class.
+#[derive(Debug, Clone, Serialize)]
+pub struct ClassClump {
+    pub template: String,
+    /// Share of the class's mass, 0 to 1.
+    pub mass_share: f64,
+    /// Template units to metres: the class size over the template's sieve size.
+    pub scale: f64,
+    pub volume_m3: f64,
+    pub mass_kg: f64,
+    /// Principal moments of inertia about the centre of mass, ascending, kg m2.
+    pub principal_inertia_kg_m2: [f64; 3],
+    /// The spheres in the body frame (origin at the centre of mass, axes the principal axes):
+    /// [x, y, z, r], m.
+    pub spheres_m: Vec<[f64; 4]>,
+    pub bounding_radius_m: f64,
+    /// Radius of the sphere of the same volume, m.
+    pub equivalent_radius_m: f64,
     pub particles_per_s: f64,
 }
 

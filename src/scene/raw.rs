@@ -284,6 +284,41 @@ pub struct RawFeed {
     /// Time at which feeding stops, s. Default: the end of the run.
     #[serde(default)]
     pub stop_s: Option<f64>,
+    /// Clump shapes by name, for classes with `shape: clump` (docs/clumps.md).
+    #[serde(default)]
+    pub templates: Option<std::collections::BTreeMap<String, RawTemplate>>,
+}
+
+/// A clump shape: exactly one of `file`, `spheres` and `generate`. Its units do not matter: each
+/// class scales it so that its sieve size is the class size.
+#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawTemplate {
+    /// A LIGGGHTS `particletemplate/multisphere` text file (`x y z r` per line, `#` comments),
+    /// relative to the scene file.
+    #[serde(default)]
+    pub file: Option<std::path::PathBuf>,
+    /// Multiplies the file's positions and radii (LIGGGHTS' `scale`). Default 1.
+    #[serde(default)]
+    pub scale: Option<f64>,
+    /// The spheres inline: `[x, y, z, r]` each.
+    #[serde(default)]
+    pub spheres: Option<Vec<[f64; 4]>>,
+    /// A rock-like clump made by the generator (src/clump/generate.rs), deterministic in its seed.
+    #[serde(default)]
+    pub generate: Option<RawRockShape>,
+}
+
+#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawRockShape {
+    /// Number of spheres.
+    pub spheres: usize,
+    /// Longest / intermediate dimension, >= 1.
+    pub elongation: f64,
+    /// Shortest / intermediate dimension, in (0, 1].
+    pub flatness: f64,
+    pub seed: u64,
 }
 
 #[derive(Debug, Clone, Deserialize, JsonSchema)]
@@ -295,6 +330,10 @@ pub struct RawSizeClass {
     pub mass_percent: f64,
     /// Particle shape of the class.
     pub shape: ParticleShape,
+    /// For `shape: clump`: the templates (names in `feed.templates`) and their shares of the
+    /// class's mass, summing to 1.
+    #[serde(default)]
+    pub templates: Option<std::collections::BTreeMap<String, f64>>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, JsonSchema, serde::Serialize)]
@@ -302,6 +341,8 @@ pub struct RawSizeClass {
 pub enum ParticleShape {
     /// A sphere whose diameter is the class size.
     Sphere,
+    /// Rigid clumps of spheres (`templates`), scaled so that their sieve size is the class size.
+    Clump,
 }
 
 #[derive(Debug, Clone, Deserialize, JsonSchema)]

@@ -3,10 +3,12 @@
 //! All problems found are reported together, each with its YAML path, line and column, the
 //! value and what was expected. Units are converted to SI here and nowhere else.
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Display;
 use std::path::Path;
 
+use crate::clump::generate::RockShape;
+use crate::clump::{MassProperties, Template, mass_properties, sieve_size};
 use crate::deck::{ApertureLattice, LatticeProblem};
 use crate::error::InputError;
 use crate::scene::model::*;
@@ -24,6 +26,8 @@ pub const DEFAULT_MAX_DT_FRACTION_OF_RAYLEIGH: f64 = 0.25;
 /// Default of `stability.min_steps_per_contact` (validation.md 3.2: 15 to 20 steps per t_c).
 pub const DEFAULT_MIN_STEPS_PER_CONTACT: f64 = 15.0;
 pub const DEFAULT_PART_SIZE_MIB: f64 = 64.0;
+/// Spheres the template generator may be asked for.
+pub const MAX_GENERATED_SPHERES: usize = 200;
 pub const STANDARD_GRAVITY_M_S2: f64 = 9.81;
 
 /// Collects problems with their coordinates.
@@ -534,6 +538,118 @@ fn resolve_vibration(c: &mut Checker, v: &RawVibration, deck: Option<&Deck>) -> 
     }
 }
 
+/// A template read and measured once, in its own units: scaled per class later.
+struct MeasuredTemplate {
+    template: Template,
+    mass: MassProperties,
+    sieve: f64,
+}
+
+/// Reads, generates and measures every template of `feed.templates`.
+fn resolve_templates(c: &mut Checker, f: &RawFeed) -> BTreeMap<String, MeasuredTemplate> {
+    let mut out = BTreeMap::new();
+    for (name, raw) in f.templates.iter().flatten() {
+        let path = format!("feed.templates.{name}");
+        let given = [raw.file.is_some(), raw.spheres.is_some(), raw.generate.is_some()].iter().filter(|x| **x).count();
+        if given != 1 {
+            c.fail_here(&path, "expected exactly one of `file`, `spheres` and `generate`");
+            continue;
+        }
+        let scale = match raw.scale {
+            Some(s) => c.positive(&format!("{path}.scale"), s, "a scale factor"),
+            None => 1.0,
+        };
+        let made = if let Some(file) = &raw.file {
+            let full = c.file.parent().unwrap_or(Path::new(".")).join(file);
+            Template::read(&full, scale).map_err(|e| (format!("{path}.file"), e))
+        } else if let Some(spheres) = &raw.spheres {
+            let centres = spheres.iter().map(|s| glam::DVec3::new(s[0], s[1], s[2]) * scale).collect();
+            let radii = spheres.iter().map(|s| s[3] * scale).collect();
+            Template::new(name.clone(), centres, radii).map_err(|e| (format!("{path}.spheres"), e))
+        } else {
+            let g = raw.generate.as_ref().expect("one of the three is given");
+            if g.spheres > MAX_GENERATED_SPHERES {
+                c.fail(&format!("{path}.generate.spheres"), g.spheres, format!("at most {MAX_GENERATED_SPHERES}"));
+                continue;
+            }
+            let shape = RockShape { spheres: g.spheres, elongation: g.elongation, flatness: g.flatness };
+            crate::clump::generate::rock(name, shape, g.seed)
+                .map(|t| t.scaled(scale))
+                .map_err(|e| (format!("{path}.generate"), e))
+        };
+        match made {
+            Ok(template) => {
+                let mass = mass_properties(&template);
+                let sieve = sieve_size(&template);
+                out.insert(name.clone(), MeasuredTemplate { template, mass, sieve });
+            }
+            Err((key, problem)) => c.fail_here(&key, problem),
+        }
+    }
+    out
+}
+
+/// The templates of a clump class, scaled so that each one's sieve size is the class size.
+fn class_clumps(
+    c: &mut Checker,
+    path: &str,
+    class: &RawSizeClass,
+    templates: &BTreeMap<String, MeasuredTemplate>,
+    size_m: f64,
+    density: f64,
+    class_rate_kg_s: f64,
+) -> Vec<ClassClump> {
+    let Some(shares) = class.templates.as_ref().filter(|t| !t.is_empty()) else {
+        c.fail_here(
+            &format!("{path}.templates"),
+            "a clump class names its templates and their mass shares, e.g. {rock-a: 0.6, rock-b: 0.4}",
+        );
+        return Vec::new();
+    };
+    let total: f64 = shares.values().sum();
+    if !((total - 1.0).abs() <= 1e-6) {
+        c.fail(&format!("{path}.templates"), total, "expected mass shares summing to 1");
+    }
+    let mut out = Vec::new();
+    for (name, &share) in shares {
+        let key = format!("{path}.templates.{name}");
+        let share = c.in_range(&key, share, 0.0, 1.0, "a mass share");
+        let Some(t) = templates.get(name) else {
+            let known: Vec<&str> = templates.keys().map(String::as_str).collect();
+            c.fail(&key, name, format!("no such template in feed.templates (there are: {})", known.join(", ")));
+            continue;
+        };
+        let s = size_m / t.sieve;
+        let m = &t.mass;
+        let mass_kg = density * m.volume * s.powi(3);
+        let axes = m.principal_axes;
+        let spheres_m = t
+            .template
+            .centres
+            .iter()
+            .zip(&t.template.radii)
+            .map(|(centre, r)| {
+                let b = axes.transpose() * (*centre - m.centre_of_mass) * s;
+                [b.x, b.y, b.z, r * s]
+            })
+            .collect();
+        let inertia = m.principal_moments_per_density * density * s.powi(5);
+        out.push(ClassClump {
+            template: name.clone(),
+            mass_share: share,
+            scale: s,
+            volume_m3: m.volume * s.powi(3),
+            mass_kg,
+            principal_inertia_kg_m2: inertia.to_array(),
+            spheres_m,
+            bounding_radius_m: m.bounding_radius * s,
+            equivalent_radius_m: m.equivalent_radius * s,
+            particles_per_s: class_rate_kg_s * share / mass_kg,
+        });
+    }
+    out
+}
+
 fn resolve_feed(
     c: &mut Checker,
     f: &RawFeed,
@@ -548,6 +664,7 @@ fn resolve_feed(
     if f.classes.is_empty() {
         c.fail_here("feed.classes", "expected at least one size class");
     }
+    let templates = resolve_templates(c, f);
     let mut total_percent = 0.0;
     let mut sizes_seen: Vec<f64> = Vec::new();
     let classes: Vec<SizeClass> = f
@@ -564,6 +681,23 @@ fn resolve_feed(
             let percent =
                 c.in_range(&format!("{path}.mass_percent"), class.mass_percent, 0.0, 100.0, "a mass percentage");
             total_percent += percent;
+            let class_rate = rate * percent / 100.0;
+            if class.shape == ParticleShape::Clump {
+                let clumps = class_clumps(c, &path, class, &templates, size, density, class_rate);
+                let per_s: f64 = clumps.iter().map(|k| k.particles_per_s).sum();
+                return SizeClass {
+                    size_m: size,
+                    mass_fraction: percent / 100.0,
+                    shape: class.shape,
+                    radius_m: clumps.iter().map(|k| k.bounding_radius_m).fold(0.0, f64::max),
+                    particle_mass_kg: if per_s > 0.0 { class_rate / per_s } else { f64::NAN },
+                    particles_per_s: per_s,
+                    clumps,
+                };
+            }
+            if class.templates.is_some() {
+                c.fail_here(&format!("{path}.templates"), "templates are for `shape: clump`; a sphere has none");
+            }
             let radius = 0.5 * size;
             let particle_mass = density * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3);
             SizeClass {
@@ -572,7 +706,8 @@ fn resolve_feed(
                 shape: class.shape,
                 radius_m: radius,
                 particle_mass_kg: particle_mass,
-                particles_per_s: rate * percent / 100.0 / particle_mass,
+                particles_per_s: class_rate / particle_mass,
+                clumps: Vec::new(),
             }
         })
         .collect();

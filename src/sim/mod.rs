@@ -82,6 +82,11 @@ fn pool(threads: u32) -> Result<rayon::ThreadPool, Error> {
 
 /// Runs `scene` (read from `source`) into `out`.
 pub fn run(scene: &Scene, source: &SceneSource, out: &Path, options: &RunOptions) -> Result<Manifest, Error> {
+    if scene.feed.iter().flat_map(|f| &f.classes).any(|c| !c.clumps.is_empty()) {
+        return Err(Error::Refused(
+            "clump classes resolve and `check` reports them, but `simulate` has no clump dynamics yet (issue 6)".into(),
+        ));
+    }
     let report = check::report(scene);
     check::require_stable(&report)?;
     let threads = options.threads.unwrap_or(scene.threads).max(1);

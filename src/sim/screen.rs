@@ -386,6 +386,7 @@ impl Screen {
         for (n, t0) in &self.pending_add {
             e.u64(n.id);
             e.u16(n.class);
+            e.u16(n.clump.unwrap_or(u16::MAX));
             e.vec3(n.position_m);
             e.vec3(n.velocity_m_s);
             e.f64(n.radius_m);
@@ -420,12 +421,13 @@ impl Screen {
             let n = d.len(8)?;
             *set = (0..n).map(|_| d.u64()).collect::<Result<_, _>>()?;
         }
-        let n = d.len(8 + 2 + 6 * 8 + 3 * 8)?;
+        let n = d.len(8 + 2 + 2 + 6 * 8 + 3 * 8)?;
         self.pending_add = (0..n)
             .map(|_| -> Result<_, DecodeError> {
                 let particle = NewParticle {
                     id: d.u64()?,
                     class: d.u16()?,
+                    clump: Some(d.u16()?).filter(|&t| t != u16::MAX),
                     position_m: d.vec3()?,
                     velocity_m_s: d.vec3()?,
                     radius_m: d.f64()?,

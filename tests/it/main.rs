@@ -1,6 +1,7 @@
 //! All integration tests in one binary (one link of the heavy dependencies).
 
 mod check_report;
+mod clump_scenes;
 mod common;
 mod deck;
 mod fixtures;

@@ -1,0 +1,72 @@
+//! Clump shapes in scenes: the bundled templates are the generator's output; a clump class is
+//! scaled so that its sieve size is the class size, and its mass, rate and Rayleigh time follow.
+
+use screenflow::clump::generate::{RockShape, rock};
+use screenflow::clump::{Template, mass_properties, sieve_size};
+use screenflow::scene::raw::ParticleShape;
+
+use crate::common::repo;
+
+/// The bundled templates (scenes/templates/) and the generator settings they come from.
+const BUNDLED: &[(&str, usize, f64, f64, u64)] =
+    &[("rock-blocky", 6, 1.2, 0.85, 11), ("rock-elongated", 8, 1.6, 0.75, 12), ("rock-flat", 8, 1.3, 0.55, 13)];
+
+/// scenes/templates/*.txt are the generator's output (regenerate with SCREENFLOW_BLESS=1).
+#[test]
+fn bundled_templates_are_the_generators_output() {
+    for &(name, spheres, elongation, flatness, seed) in BUNDLED {
+        let t = rock(name, RockShape { spheres, elongation, flatness }, seed).unwrap();
+        let path = repo().join(format!("scenes/templates/{name}.txt"));
+        let text = format!(
+            "# generated: {spheres} spheres, elongation {elongation}, flatness {flatness}, seed {seed}\n{}",
+            t.to_text()
+        );
+        if std::env::var_os("SCREENFLOW_BLESS").is_some() {
+            std::fs::write(&path, &text).unwrap();
+        }
+        let on_disk = std::fs::read_to_string(&path).unwrap_or_default();
+        assert_eq!(on_disk, text, "{} is out of date: SCREENFLOW_BLESS=1 cargo test bundled_templates", path.display());
+        let read = Template::read(&path, 1.0).unwrap();
+        assert_eq!(read.centres.len(), spheres);
+    }
+}
+
+/// A scene with a clump class: every template scaled so its sieve size is 20 mm; mass = density
+/// x volume x scale^3 (mass properties recomputed here from the file); the class's particles per
+/// second = sum of share x rate / template mass; the Rayleigh time from the smallest sphere.
+#[test]
+fn a_clump_class_is_scaled_to_its_sieve_size() {
+    let path = repo().join("tests/scenes/good/clump-screen.yaml");
+    let scene = screenflow::scene::load(&path).unwrap();
+    let feed = scene.feed.as_ref().unwrap();
+    let class = &feed.classes[0];
+    assert_eq!(class.shape, ParticleShape::Clump);
+    assert_eq!(class.clumps.len(), 2);
+    let rate = feed.mass_rate_kg_s * class.mass_fraction;
+    let mut per_s = 0.0;
+    for k in &class.clumps {
+        let t = Template::read(&repo().join(format!("scenes/templates/{}.txt", k.template)), 1.0).unwrap();
+        let sieve = sieve_size(&t);
+        assert!((k.scale * sieve - 0.020).abs() < 1e-15, "{}: sieve size {} m", k.template, k.scale * sieve);
+        let m = mass_properties(&t);
+        let mass = 2700.0 * m.volume * k.scale.powi(3);
+        assert!((k.mass_kg - mass).abs() <= 1e-12 * mass, "{}", k.template);
+        // the spheres in the body frame: centred on the centre of mass
+        let total_r3: f64 = k.spheres_m.iter().map(|s| s[3].powi(3)).sum();
+        assert!(total_r3 > 0.0 && k.spheres_m.len() == t.radii.len());
+        per_s += rate * k.mass_share / k.mass_kg;
+    }
+    assert!((class.particles_per_s - per_s).abs() <= 1e-12 * per_s);
+    assert!((class.particle_mass_kg * class.particles_per_s - rate).abs() <= 1e-12 * rate);
+    let report = screenflow::check::report(&scene);
+    let smallest = class.clumps.iter().flat_map(|k| k.spheres_m.iter().map(|s| s[3])).fold(f64::INFINITY, f64::min);
+    let sphere_report = &report.classes[0];
+    assert_eq!(sphere_report.clumps.len(), 2);
+    assert!(
+        (sphere_report.clumps[0].smallest_sphere_radius_m.min(sphere_report.clumps[1].smallest_sphere_radius_m)
+            - smallest)
+            .abs()
+            < 1e-18
+    );
+    assert!(report.smallest_rayleigh_radius_m <= smallest);
+}
