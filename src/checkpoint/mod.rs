@@ -39,6 +39,8 @@ pub struct Header {
     /// The last step done; the resumed run goes on with the step after it.
     pub step: u64,
     pub particle_steps: u64,
+    #[serde(default)]
+    pub sphere_steps: u64,
     /// The runner's balance (scenes without a screen; a screen keeps its own in its state).
     pub balance: MassBalance,
     /// Every table's complete parts at this step: a resume removes the parts after them.
@@ -160,6 +162,7 @@ mod tests {
             scene_yaml: "name: x".into(),
             step,
             particle_steps: 7,
+            sphere_steps: 9,
             balance: MassBalance::default(),
             tables: BTreeMap::new(),
         }

@@ -8,7 +8,7 @@
 //! [`MAX_TRIES`] times; a particle that cannot be placed waits for the next step (the feeder is
 //! then behind schedule, which [`Feeder::lag`] reports).
 
-use glam::DVec3;
+use glam::{DQuat, DVec3};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -27,6 +27,9 @@ pub struct NewParticle {
     pub class: u16,
     /// For a clump: the index of its template in the class's `clumps`.
     pub clump: Option<u16>,
+    /// For a clump: its orientation (principal axes to the world), uniformly random; identity
+    /// for a sphere (no draw: sphere scenes keep their random stream).
+    pub orientation: DQuat,
     pub position_m: DVec3,
     pub velocity_m_s: DVec3,
     pub radius_m: f64,
@@ -123,11 +126,14 @@ impl Feeder {
             let due = self.scheduled(k, t).saturating_sub(self.fed[k]);
             for _ in 0..due {
                 let Some(position) = self.draw_position(k, |p, r| occupied(p, r, &created)) else { break };
+                let orientation =
+                    if self.classes[k].clump.is_some() { self.random_rotation() } else { DQuat::IDENTITY };
                 let class = &self.classes[k];
                 created.push(NewParticle {
                     id: self.next_id,
                     class: class.class,
                     clump: class.clump,
+                    orientation,
                     position_m: position,
                     velocity_m_s: self.velocity,
                     radius_m: class.radius_m,
@@ -166,6 +172,15 @@ impl Feeder {
         self.next_id = d.u64()?;
         self.rng.set_word_pos(d.u128()?);
         Ok(())
+    }
+
+    /// A rotation uniform over SO(3) (Shoemake's subgroup algorithm, Graphics Gems III).
+    fn random_rotation(&mut self) -> DQuat {
+        let (u1, u2, u3) = (self.rng.random::<f64>(), self.rng.random::<f64>(), self.rng.random::<f64>());
+        let (a, b) = ((1.0 - u1).sqrt(), u1.sqrt());
+        let tau = std::f64::consts::TAU;
+        DQuat::from_xyzw(a * (tau * u2).sin(), a * (tau * u2).cos(), b * (tau * u3).sin(), b * (tau * u3).cos())
+            .normalize()
     }
 
     fn draw_position(&mut self, k: usize, mut occupied: impl FnMut(DVec3, f64) -> bool) -> Option<DVec3> {

@@ -144,6 +144,18 @@ pub fn states() -> Vec<Column> {
             "outputs.states.columns has size",
         ),
         when(col("radius_m", Kind::F64, "m", "particle radius"), "outputs.states.columns has size"),
+        when(
+            col(
+                "qx",
+                Kind::F64,
+                "1",
+                "orientation quaternion (x, y, z, w): principal axes of the clump to the position's axes",
+            ),
+            "the scene has clumps",
+        ),
+        when(col("qy", Kind::F64, "1", "orientation quaternion, y"), "the scene has clumps"),
+        when(col("qz", Kind::F64, "1", "orientation quaternion, z"), "the scene has clumps"),
+        when(col("qw", Kind::F64, "1", "orientation quaternion, w (scalar part)"), "the scene has clumps"),
     ]
 }
 
@@ -154,6 +166,7 @@ pub fn states_for(groups: &[StateColumn]) -> Vec<Column> {
         "vx_m_s" | "vy_m_s" | "vz_m_s" => groups.contains(&StateColumn::Velocity),
         "wx_rad_s" | "wy_rad_s" | "wz_rad_s" => groups.contains(&StateColumn::AngularVelocity),
         "size_class" | "radius_m" => groups.contains(&StateColumn::Size),
+        "qx" | "qy" | "qz" | "qw" => groups.contains(&StateColumn::Orientation),
         _ => true,
     };
     all.into_iter().filter(wanted).collect()

@@ -59,8 +59,14 @@ pub struct Manifest {
     pub simulated_time_s: f64,
     pub steps: u64,
     pub threads: u32,
+    /// Steps times particles (a clump counts once).
     pub particle_steps: u64,
     pub particle_steps_per_s: f64,
+    /// Steps times DEM spheres (a clump counts each of its spheres); = particle_steps without clumps.
+    #[serde(default)]
+    pub sphere_steps: u64,
+    #[serde(default)]
+    pub sphere_steps_per_s: f64,
     pub mass_balance: MassBalance,
     pub mass_balance_closes: bool,
     /// Parts, rows and bytes written per table.

@@ -121,6 +121,8 @@ pub struct StateRows {
     pub angular_velocity_rad_s: Option<Vec<[f64; 3]>>,
     pub size_class: Option<Vec<u16>>,
     pub radius_m: Option<Vec<f64>>,
+    /// x, y, z, w.
+    pub orientation: Option<Vec<[f64; 4]>>,
 }
 
 impl Rows for StateRows {
@@ -148,6 +150,9 @@ impl Rows for StateRows {
         }
         if let Some(r) = self.radius_m {
             columns.push(Arc::new(Float64Array::from(r)));
+        }
+        if let Some(q) = &self.orientation {
+            columns.extend((0..4).map(|k| f64s(q.iter().map(|x| x[k]))));
         }
         RecordBatch::try_new(schema.clone(), columns).expect("state rows match the scene's states schema")
     }

@@ -20,6 +20,7 @@ pub struct RunOutcome {
     pub steps: u64,
     pub simulated_time_s: f64,
     pub particle_steps: u64,
+    pub sphere_steps: u64,
     pub mass_balance: MassBalance,
 }
 
@@ -66,6 +67,8 @@ impl RunDir {
             threads,
             particle_steps: 0,
             particle_steps_per_s: 0.0,
+            sphere_steps: 0,
+            sphere_steps_per_s: 0.0,
             mass_balance: MassBalance::default(),
             mass_balance_closes: true,
             tables: BTreeMap::new(),
@@ -168,8 +171,8 @@ impl RunDir {
 
     /// Writes the particles still in the domain at the end, with every states column, as the
     /// table `final_states`.
-    pub fn write_final_states(&mut self, rows: StateRows) -> Result<(), Error> {
-        let cols = columns::states_for(&[StateColumn::Velocity, StateColumn::AngularVelocity, StateColumn::Size]);
+    pub fn write_final_states(&mut self, rows: StateRows, groups: &[StateColumn]) -> Result<(), Error> {
+        let cols = columns::states_for(groups);
         let metadata = table_metadata(&self.scene_text, Table::States, &cols);
         let writer = TableWriter::spawn(
             &self.path.join("final_states"),
@@ -219,6 +222,8 @@ impl RunDir {
         m.steps = outcome.steps;
         m.particle_steps = outcome.particle_steps;
         m.particle_steps_per_s = if wall > 0.0 { outcome.particle_steps as f64 / wall } else { 0.0 };
+        m.sphere_steps = outcome.sphere_steps;
+        m.sphere_steps_per_s = if wall > 0.0 { outcome.sphere_steps as f64 / wall } else { 0.0 };
         m.mass_balance = outcome.mass_balance;
         m.mass_balance_closes = outcome.mass_balance.closes();
         m.tables = tables;

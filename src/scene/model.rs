@@ -168,6 +168,14 @@ pub struct SizeClass {
     pub clumps: Vec<ClassClump>,
 }
 
+impl Scene {
+    /// Whether any feed class is made of clumps (then, and only then, orientations are computed
+    /// and written).
+    pub fn has_clumps(&self) -> bool {
+        self.feed.iter().flat_map(|f| &f.classes).any(|k| !k.clumps.is_empty())
+    }
+}
+
 /// A clump template scaled to a size class.
 #[derive(Debug, Clone, Serialize)]
 pub struct ClassClump {

@@ -493,6 +493,9 @@ pub enum StateColumn {
     AngularVelocity,
     /// `size_class`, `radius_m`.
     Size,
+    /// `qx, qy, qz, qw`: the rotation from a clump's principal axes to the deck frame (world
+    /// frame without a deck). Clump scenes only; they always have it.
+    Orientation,
 }
 
 #[derive(Debug, Clone, Deserialize, JsonSchema)]

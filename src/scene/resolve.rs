@@ -332,7 +332,8 @@ pub fn resolve(raw: &RawScene, file: &Path, index: &LocationIndex) -> Result<Sce
             .map(|v| c.positive("stability.impact_speed_m_s", v, "an impact speed")),
     };
 
-    let outputs = resolve_outputs(&mut c, &raw.outputs, dt_s);
+    let has_clumps = feed.iter().flat_map(|f| &f.classes).any(|k| !k.clumps.is_empty());
+    let outputs = resolve_outputs(&mut c, &raw.outputs, dt_s, has_clumps);
 
     if !c.problems.is_empty() {
         return Err(c.problems);
@@ -824,7 +825,7 @@ fn resolve_wall(c: &mut Checker, path: &str, w: &RawWall, names: &[String]) -> W
     }
 }
 
-fn resolve_outputs(c: &mut Checker, o: &RawOutputs, dt_s: f64) -> Outputs {
+fn resolve_outputs(c: &mut Checker, o: &RawOutputs, dt_s: f64, has_clumps: bool) -> Outputs {
     let interval = |c: &mut Checker, path: &str, value: f64| {
         let v = c.positive(path, value, "an interval");
         if v.is_finite() && dt_s.is_finite() && v < dt_s {
@@ -835,6 +836,11 @@ fn resolve_outputs(c: &mut Checker, o: &RawOutputs, dt_s: f64) -> Outputs {
     let states = o.states.as_ref().map(|s| {
         let interval_s = interval(c, "outputs.states.interval_s", s.interval_s);
         let mut columns = s.columns.clone().unwrap_or_else(|| vec![StateColumn::Velocity]);
+        if has_clumps {
+            columns.push(StateColumn::Orientation);
+        } else if columns.contains(&StateColumn::Orientation) {
+            c.fail_here("outputs.states.columns", "orientation is written for clump scenes only (spheres have none)");
+        }
         columns.sort();
         columns.dedup();
         StatesOutput { interval_s, columns }

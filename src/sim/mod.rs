@@ -82,11 +82,6 @@ fn pool(threads: u32) -> Result<rayon::ThreadPool, Error> {
 
 /// Runs `scene` (read from `source`) into `out`.
 pub fn run(scene: &Scene, source: &SceneSource, out: &Path, options: &RunOptions) -> Result<Manifest, Error> {
-    if scene.feed.iter().flat_map(|f| &f.classes).any(|c| !c.clumps.is_empty()) {
-        return Err(Error::Refused(
-            "clump classes resolve and `check` reports them, but `simulate` has no clump dynamics yet (issue 6)".into(),
-        ));
-    }
     let report = check::report(scene);
     check::require_stable(&report)?;
     let threads = options.threads.unwrap_or(scene.threads).max(1);
@@ -183,6 +178,8 @@ struct Runner<'a> {
     events: Vec<Event>,
     balance: MassBalance,
     particle_steps: u64,
+    /// Steps times spheres of the DEM (a clump counts its spheres): the solver's work.
+    sphere_steps: u64,
 }
 
 impl<'a> Runner<'a> {
@@ -225,6 +222,7 @@ impl<'a> Runner<'a> {
             events,
             balance,
             particle_steps: 0,
+            sphere_steps: 0,
         }
     }
 
@@ -240,6 +238,7 @@ impl<'a> Runner<'a> {
         }
         self.balance = ckpt.header.balance;
         self.particle_steps = ckpt.header.particle_steps;
+        self.sphere_steps = ckpt.header.sphere_steps;
         // the feed events of particles from a file were written before the first checkpoint
         self.events.clear();
         self.last_checkpoint = Some((ckpt.header.step, ckpt.header.step as f64 * self.scene.dt_s));
@@ -258,6 +257,7 @@ impl<'a> Runner<'a> {
             scene_yaml: self.source.text.clone(),
             step,
             particle_steps: self.particle_steps,
+            sphere_steps: self.sphere_steps,
             balance: self.balance,
             tables,
         };
@@ -324,7 +324,9 @@ impl<'a> Runner<'a> {
                     screen.feed(&mut self.world, step, t, &mut self.events);
                 }
                 self.world.step();
-                self.particle_steps += self.world.particles().len() as u64;
+                let spheres = self.world.particles().len();
+                self.sphere_steps += spheres as u64;
+                self.particle_steps += self.particles_alive() as u64;
                 if let Some(screen) = &mut self.screen {
                     screen.detect(&self.world, t, &mut self.events);
                 }
@@ -380,9 +382,12 @@ impl<'a> Runner<'a> {
                 ..self.balance
             },
         };
-        let all = [StateColumn::Velocity, StateColumn::AngularVelocity, StateColumn::Size];
+        let mut all = vec![StateColumn::Velocity, StateColumn::AngularVelocity, StateColumn::Size];
+        if scene.has_clumps() {
+            all.push(StateColumn::Orientation);
+        }
         if write_error.is_none() {
-            run_dir.write_final_states(self.state_rows(steps_done as f64 * dt, &all))?;
+            run_dir.write_final_states(self.state_rows(steps_done as f64 * dt, &all), &all)?;
         }
         let stopped = interrupted.map(|signal| {
             format!(
@@ -403,6 +408,7 @@ impl<'a> Runner<'a> {
             steps: steps_done,
             simulated_time_s: steps_done as f64 * dt,
             particle_steps: self.particle_steps,
+            sphere_steps: self.sphere_steps,
             mass_balance: balance,
         };
         let words = self.last_checkpoint_words();
@@ -421,7 +427,17 @@ impl<'a> Runner<'a> {
     }
 
     fn snapshot(&self, step: u64) -> Snapshot {
-        Snapshot { step, particles_alive: self.world.particles().len() as u64, particle_steps: self.particle_steps }
+        Snapshot { step, particles_alive: self.particles_alive() as u64, particle_steps: self.particle_steps }
+    }
+
+    /// Particles in the world, a clump counting once.
+    fn particles_alive(&self) -> usize {
+        let b = self.world.bodies();
+        if b.is_empty() {
+            return self.world.particles().len();
+        }
+        let in_bodies: usize = (0..b.len()).map(|k| b.members(k).len()).sum();
+        self.world.particles().len() - in_bodies + b.len()
     }
 
     fn flush_events(&mut self, run_dir: &RunDir) -> Result<(), Error> {
@@ -470,7 +486,7 @@ impl<'a> Runner<'a> {
         DiagnosticsRow {
             time_s: t,
             step,
-            particles_alive: self.world.particles().len() as u64,
+            particles_alive: self.particles_alive() as u64,
             fed_count: balance.fed_count,
             passed_count: balance.passed_count,
             discharged_count: balance.discharged_count,
@@ -494,37 +510,91 @@ impl<'a> Runner<'a> {
         w.write(self.state_rows(t, &s.columns))
     }
 
-    /// States of the particles in the world (deck frame for screens), in id order.
+    /// States of the particles in the world (deck frame for screens), in id order; a clump is
+    /// one particle (its centre of mass, velocity, angular velocity, orientation).
     fn state_rows(&self, t: f64, groups: &[StateColumn]) -> StateRows {
+        struct Row {
+            id: u64,
+            x: dem::DVec3,
+            v: dem::DVec3,
+            w: dem::DVec3,
+            radius: f64,
+            /// None for a sphere: it has no orientation (written as the identity).
+            q: Option<dem::DQuat>,
+        }
         let p = self.world.particles();
-        let mut order: Vec<usize> = (0..p.len()).collect();
-        order.sort_by_key(|&i| p.ids()[i]);
+        let b = self.world.bodies();
+        let mut rows: Vec<Row> = Vec::with_capacity(p.len());
+        for i in (0..p.len()).filter(|&i| p.body_indices()[i] == dem::NO_BODY) {
+            let q = None;
+            rows.push(Row {
+                id: p.ids()[i],
+                x: p.positions()[i],
+                v: p.velocities()[i],
+                w: p.omegas()[i],
+                radius: p.radii()[i],
+                q,
+            });
+        }
+        for k in 0..b.len() {
+            // a clump's radius: its largest distance from the centre of mass to its surface
+            let radius = b
+                .members(k)
+                .iter()
+                .map(|&i| (p.positions()[i as usize] - b.positions()[k]).length() + p.radii()[i as usize])
+                .fold(0.0, f64::max);
+            rows.push(Row {
+                id: b.ids()[k],
+                x: b.positions()[k],
+                v: b.velocities()[k],
+                w: b.omegas()[k],
+                radius,
+                q: Some(b.orientations()[k]),
+            });
+        }
+        rows.sort_by_key(|r| r.id);
         if let Some(screen) = &self.screen {
-            order.retain(|&i| screen.is_on_deck(p.ids()[i]));
+            rows.retain(|r| screen.is_on_deck(r.id));
         }
         let axes = |v: dem::DVec3| match &self.screen {
             Some(s) => s.frame().to_deck(v).to_array(),
             None => v.to_array(),
         };
-        let class_of = |i: usize| self.screen.as_ref().and_then(|s| s.meta.get(&p.ids()[i])).map_or(0, |m| m.class);
+        // the deck frame is the world turned by the incline about y: e_x = R(incline) x
+        let to_deck = match &self.screen {
+            Some(s) => {
+                dem::DQuat::from_mat3(&glam::DMat3::from_cols(s.frame().ex, s.frame().ey, s.frame().ez).transpose())
+            }
+            None => dem::DQuat::IDENTITY,
+        };
+        let class_of = |id: u64| self.screen.as_ref().and_then(|s| s.meta.get(&id)).map_or(0, |m| m.class);
+        let want = |g: StateColumn| groups.contains(&g);
         StateRows {
-            time_s: vec![t; order.len()],
-            particle_id: order.iter().map(|&i| p.ids()[i]).collect(),
-            position_m: order.iter().map(|&i| axes(p.positions()[i])).collect(),
-            velocity_m_s: groups
-                .contains(&StateColumn::Velocity)
-                .then(|| order.iter().map(|&i| axes(p.velocities()[i])).collect()),
-            angular_velocity_rad_s: groups
-                .contains(&StateColumn::AngularVelocity)
-                .then(|| order.iter().map(|&i| axes(p.omegas()[i])).collect()),
-            size_class: groups.contains(&StateColumn::Size).then(|| order.iter().map(|&i| class_of(i)).collect()),
-            radius_m: groups.contains(&StateColumn::Size).then(|| order.iter().map(|&i| p.radii()[i]).collect()),
+            time_s: vec![t; rows.len()],
+            particle_id: rows.iter().map(|r| r.id).collect(),
+            position_m: rows.iter().map(|r| axes(r.x)).collect(),
+            velocity_m_s: want(StateColumn::Velocity).then(|| rows.iter().map(|r| axes(r.v)).collect()),
+            angular_velocity_rad_s: want(StateColumn::AngularVelocity)
+                .then(|| rows.iter().map(|r| axes(r.w)).collect()),
+            size_class: want(StateColumn::Size).then(|| rows.iter().map(|r| class_of(r.id)).collect()),
+            radius_m: want(StateColumn::Size).then(|| rows.iter().map(|r| r.radius).collect()),
+            orientation: want(StateColumn::Orientation).then(|| {
+                rows.iter()
+                    .map(|r| r.q.map_or(dem::DQuat::IDENTITY, |q| (to_deck * q).normalize()).to_array())
+                    .collect()
+            }),
         }
     }
 }
 
 fn smallest_radius(scene: &Scene) -> f64 {
-    let feed = scene.feed.iter().flat_map(|f| f.classes.iter().map(|c| c.radius_m));
+    let sphere = |c: &crate::scene::model::SizeClass| {
+        c.clumps
+            .iter()
+            .flat_map(|k| k.spheres_m.iter().map(|s| s[3]))
+            .fold(if c.clumps.is_empty() { c.radius_m } else { f64::INFINITY }, f64::min)
+    };
+    let feed = scene.feed.iter().flat_map(|f| f.classes.iter().map(sphere));
     let file = scene.particles.iter().map(|p| p.min_radius_m);
     feed.chain(file).fold(f64::INFINITY, f64::min)
 }

@@ -19,7 +19,10 @@
 use std::cell::RefCell;
 use std::collections::{HashMap, HashSet};
 
-use dem::{DVec3, Motion as DemMotion, ParticleInit, Wall, WallContact, WallGeometry, WallShape, World};
+use dem::{
+    BodyInit, DQuat, DVec3, Motion as DemMotion, NO_BODY, ParticleInit, Wall, WallContact, WallGeometry, WallShape,
+    World,
+};
 
 use crate::checkpoint::codec::{DecodeError, Decoder, Encoder};
 use crate::deck::{Plate, PlateContact};
@@ -110,6 +113,18 @@ pub struct ParticleMeta {
     pub mass_kg: f64,
 }
 
+/// What the screen needs of a world particle, sphere or clump: id, centre (of mass), velocity.
+/// Spheres of a clump are not particles here: their body is.
+pub fn particles_of(world: &World) -> impl Iterator<Item = (u64, DVec3, DVec3)> + '_ {
+    let p = world.particles();
+    let b = world.bodies();
+    let (ids, x, v, body) = (p.ids(), p.positions(), p.velocities(), p.body_indices());
+    (0..p.len())
+        .filter(move |&i| body[i] == NO_BODY)
+        .map(move |i| (ids[i], x[i], v[i]))
+        .chain((0..b.len()).map(move |k| (b.ids()[k], b.positions()[k], b.velocities()[k])))
+}
+
 /// The screen: deck, feeder and the bookkeeping of events.
 pub struct Screen {
     frame: DeckFrame,
@@ -134,6 +149,8 @@ pub struct Screen {
     pub class_count: usize,
     /// The first particle that left the domain where no particle can (a guard failure).
     escaped: Option<String>,
+    /// Per class, its clump templates (empty for spheres).
+    clumps: Vec<Vec<crate::scene::model::ClassClump>>,
 }
 
 impl Screen {
@@ -164,6 +181,7 @@ impl Screen {
             balance: MassBalance::default(),
             class_count: feed.classes.len(),
             escaped: None,
+            clumps: feed.classes.iter().map(|c| c.clumps.clone()).collect(),
         }
     }
 
@@ -173,7 +191,7 @@ impl Screen {
 
     /// Particles fed and not terminated: in the world or about to join it.
     pub fn on_deck_count(&self, world: &World) -> u64 {
-        (world.particles().len() - self.pending_remove.len() + self.pending_add.len()) as u64
+        (particles_of(world).count() - self.pending_remove.len() + self.pending_add.len()) as u64
     }
 
     /// Creates the particles due at time `t` (step `step`), emitting their feed events; applies
@@ -226,6 +244,22 @@ impl Screen {
         }
         for (n, t0) in self.pending_add.drain(..) {
             let (position, velocity) = free_flight(&n, t - t0, self.gravity_deck);
+            if let Some(t) = n.clump {
+                let clump = &self.clumps[n.class as usize][t as usize];
+                let i = clump.principal_inertia_kg_m2;
+                world.add_body(BodyInit {
+                    id: n.id,
+                    position: self.frame.to_world(position),
+                    velocity: self.frame.to_world(velocity),
+                    omega: DVec3::ZERO,
+                    orientation: n.orientation,
+                    mass: clump.mass_kg,
+                    inertia: DVec3::new(i[0], i[1], i[2]),
+                    spheres: clump.spheres_m.iter().map(|s| (DVec3::new(s[0], s[1], s[2]), s[3])).collect(),
+                    material: self.material,
+                });
+                continue;
+            }
             world.add_particle(ParticleInit {
                 id: n.id,
                 position: self.frame.to_world(position),
@@ -256,20 +290,26 @@ impl Screen {
     /// Detects the events of the step just done at time `t`.
     pub fn detect(&mut self, world: &World, t: f64, events: &mut Vec<Event>) {
         let p = world.particles();
-        let (ids, positions, velocities) = (p.ids(), p.positions(), p.velocities());
-        // first touch of the plate (faces, aperture walls, rims; not the side or back walls)
+        let b = world.bodies();
+        let (ids, positions, velocities, body) = (p.ids(), p.positions(), p.velocities(), p.body_indices());
+        // first touch of the plate (faces, aperture walls, rims; not the side or back walls); a
+        // clump's event carries its centre of mass and velocity
         for c in world.wall_contacts() {
             if c.wall as usize != self.deck_wall || !Plate::is_plate_feature(c.feature) {
                 continue;
             }
             let i = c.particle as usize;
             if self.untouched.remove(&ids[i]) {
-                events.push(self.event(EventKind::DeckContact, ids[i], positions[i], velocities[i], t, None));
+                let (x, v) = match body[i] {
+                    NO_BODY => (positions[i], velocities[i]),
+                    k => (b.positions()[k as usize], b.velocities()[k as usize]),
+                };
+                events.push(self.event(EventKind::DeckContact, ids[i], x, v, t, None));
             }
         }
         let (length, width, thickness) = (self.plate.length_m, self.plate.width_m, self.plate.thickness_m);
-        for i in 0..ids.len() {
-            let d = self.frame.to_deck(positions[i]);
+        for (id, x, v) in particles_of(world) {
+            let d = self.frame.to_deck(x);
             let outcome = if d.x > length {
                 Some((EventKind::Discharge, None))
             } else if d.z < -thickness {
@@ -284,8 +324,8 @@ impl Screen {
                 // Nothing throws rock 2 m above a screen deck: a numerical failure, not a fate.
                 if self.escaped.is_none() {
                     self.escaped = Some(format!(
-                        "particle {} left the domain at t = {t:.6e} s: {:.3} m above the deck (the domain ends at {DOMAIN_HEIGHT_M} m)",
-                        ids[i], d.z
+                        "particle {id} left the domain at t = {t:.6e} s: {:.3} m above the deck (the domain ends at {DOMAIN_HEIGHT_M} m)",
+                        d.z
                     ));
                 }
                 continue;
@@ -293,11 +333,10 @@ impl Screen {
                 None
             };
             let Some((kind, reason)) = outcome else { continue };
-            let id = ids[i];
             if !self.terminated.insert(id) {
                 continue;
             }
-            let event = self.event(kind, id, positions[i], velocities[i], t, reason);
+            let event = self.event(kind, id, x, v, t, reason);
             let mass = event.mass_kg;
             match kind {
                 EventKind::Pass => {
@@ -341,11 +380,11 @@ impl Screen {
     /// Mass on the deck now per size class (terminated particles excluded), kg.
     pub fn hold_up_by_class(&self, world: &World) -> Vec<f64> {
         let mut by_class = vec![0.0; self.class_count];
-        for id in world.particles().ids() {
-            if self.terminated.contains(id) {
+        for (id, _, _) in particles_of(world) {
+            if self.terminated.contains(&id) {
                 continue;
             }
-            if let Some(m) = self.meta.get(id) {
+            if let Some(m) = self.meta.get(&id) {
                 by_class[m.class as usize] += m.mass_kg;
             }
         }
@@ -387,6 +426,9 @@ impl Screen {
             e.u64(n.id);
             e.u16(n.class);
             e.u16(n.clump.unwrap_or(u16::MAX));
+            for q in n.orientation.to_array() {
+                e.f64(q);
+            }
             e.vec3(n.position_m);
             e.vec3(n.velocity_m_s);
             e.f64(n.radius_m);
@@ -421,13 +463,14 @@ impl Screen {
             let n = d.len(8)?;
             *set = (0..n).map(|_| d.u64()).collect::<Result<_, _>>()?;
         }
-        let n = d.len(8 + 2 + 2 + 6 * 8 + 3 * 8)?;
+        let n = d.len(8 + 2 + 2 + 4 * 8 + 6 * 8 + 3 * 8)?;
         self.pending_add = (0..n)
             .map(|_| -> Result<_, DecodeError> {
                 let particle = NewParticle {
                     id: d.u64()?,
                     class: d.u16()?,
                     clump: Some(d.u16()?).filter(|&t| t != u16::MAX),
+                    orientation: DQuat::from_xyzw(d.f64()?, d.f64()?, d.f64()?, d.f64()?),
                     position_m: d.vec3()?,
                     velocity_m_s: d.vec3()?,
                     radius_m: d.f64()?,

@@ -2,6 +2,7 @@
 
 mod check_report;
 mod clump_scenes;
+mod clump_screen;
 mod common;
 mod deck;
 mod fixtures;

@@ -53,6 +53,7 @@ fn a_screen_run_writes_events_diagnostics_and_the_contract_manifest() {
         steps: 2000,
         simulated_time_s: 0.01,
         particle_steps: 4000,
+        sphere_steps: 4000,
         mass_balance: balance,
     };
     let manifest = run.finish(outcome).unwrap();
@@ -121,6 +122,7 @@ fn states_carry_only_the_columns_the_scene_asks_for() {
         angular_velocity_rad_s: Some(vec![[0.0; 3]; 2]),
         size_class: Some(vec![0, 0]),
         radius_m: Some(vec![0.002, 0.002]),
+        orientation: None,
     };
     run.states.as_ref().unwrap().write(rows).unwrap();
     let outcome = RunOutcome {
@@ -129,6 +131,7 @@ fn states_carry_only_the_columns_the_scene_asks_for() {
         steps: 1,
         simulated_time_s: 1e-6,
         particle_steps: 3,
+        sphere_steps: 3,
         mass_balance: MassBalance::default(),
     };
     run.finish(outcome).unwrap();

@@ -227,6 +227,8 @@ impl RunBuilder {
             threads: 1,
             particle_steps: 1000,
             particle_steps_per_s: 1000.0,
+            sphere_steps: 1000,
+            sphere_steps_per_s: 1000.0,
             mass_balance: balance,
             mass_balance_closes: true,
             tables: Default::default(),

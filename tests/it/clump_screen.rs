@@ -1,0 +1,145 @@
+//! Clumps on the screen: the sieve size decides passage, a clump is one particle in the
+//! events, the states carry its orientation, and its run is the same on 1 and 2 threads and
+//! after a kill and resume.
+
+use std::path::Path;
+
+use crate::common::{repo, scratch, screenflow, stderr};
+use crate::simulate::rows_bitwise;
+use crate::writer::read_all;
+
+/// The rows of a DuckDB query over the run (RUN in the query), each as its fields joined by spaces.
+fn duckdb_rows(run: &Path, query: &str) -> Vec<String> {
+    let sql = query.replace("RUN", &run.display().to_string());
+    let script = format!("import duckdb\nfor r in duckdb.sql(\"\"\"{sql}\"\"\").fetchall(): print(*r)");
+    let out = std::process::Command::new(crate::common::python()).args(["-c", &script]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8_lossy(&out.stdout).lines().map(str::to_string).collect()
+}
+
+fn duckdb_counts(run: &Path, query: &str) -> Vec<(String, i64)> {
+    duckdb_rows(run, query)
+        .iter()
+        .map(|l| {
+            let (k, v) = l.rsplit_once(' ').unwrap();
+            (k.to_string(), v.parse().unwrap())
+        })
+        .collect()
+}
+
+fn count(counts: &[(String, i64)], key: &str) -> i64 {
+    counts.iter().find(|(k, _)| k == key).map_or(0, |(_, v)| *v)
+}
+
+fn simulate(scene: &Path, run: &Path, threads: &str) {
+    let _ = std::fs::remove_dir_all(run);
+    let out = screenflow(&[
+        "simulate",
+        scene.to_str().unwrap(),
+        "--out",
+        run.to_str().unwrap(),
+        "--threads",
+        threads,
+        "--quiet",
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+}
+
+/// Clumps of the three bundled templates in random orientations on a static level deck of
+/// 10 mm square apertures (tests/scenes/good/clump-drop.yaml, 0.6 s): with a sieve size of 11 mm
+/// none passes in over a hundred drops; scaled to 7 mm, some do (a 7 mm sphere would pass
+/// with probability (1 - 0.7)^2 = 9 % per presentation; irregular ones need a good orientation).
+#[test]
+fn the_sieve_size_decides_whether_a_clump_can_pass() {
+    let dir = scratch("clump-sieve");
+    let text = std::fs::read_to_string(repo().join("tests/scenes/good/clump-drop.yaml"))
+        .unwrap()
+        .replace("../../../scenes/", &format!("{}/scenes/", repo().display()));
+    for (size, passes) in [(11, false), (7, true)] {
+        let scene = dir.join(format!("drop-{size}.yaml"));
+        std::fs::write(&scene, text.replace("size_mm: 11,", &format!("size_mm: {size},"))).unwrap();
+        let run = dir.join(format!("run-{size}"));
+        simulate(&scene, &run, "1");
+        let c = duckdb_counts(&run, "select event, count(*) from read_parquet('RUN/events/*.parquet') group by all");
+        assert!(count(&c, "feed") >= 100 && count(&c, "deck_contact") >= 80, "{size} mm: {c:?}");
+        if passes {
+            assert!(count(&c, "pass") >= 1, "{size} mm clumps pass 10 mm apertures in some drops: {c:?}");
+        } else {
+            assert_eq!(count(&c, "pass"), 0, "{size} mm clumps never pass 10 mm apertures: {c:?}");
+        }
+    }
+}
+
+/// The small screen fed with 20 mm clumps and 6 mm spheres: one feed event per particle (a
+/// clump is one particle, not its spheres), at most one terminal event, the balance closes, the
+/// final states carry unit quaternions for the clumps and the identity for the spheres; 1 and 2
+/// threads give the same bits.
+#[test]
+fn a_clump_screen_run_accounts_for_every_clump_once() {
+    let scene = repo().join("tests/scenes/good/clump-screen.yaml");
+    let one = scratch("clump-screen-1");
+    let two = scratch("clump-screen-2");
+    simulate(&scene, &one, "1");
+    simulate(&scene, &two, "2");
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(one.join("manifest.json")).unwrap()).unwrap();
+    assert_eq!(m["mass_balance_closes"], true);
+    assert!(m["sphere_steps"].as_u64().unwrap() > m["particle_steps"].as_u64().unwrap(), "clumps have several spheres");
+    let feeds = duckdb_rows(
+        &one,
+        "select count(*) = count(distinct particle_id) from read_parquet('RUN/events/*.parquet') where event = 'feed'",
+    );
+    assert_eq!(feeds, vec!["True"], "one feed event per particle");
+    let fed = duckdb_counts(
+        &one,
+        "select size_class, count(*) from read_parquet('RUN/events/*.parquet') where event = 'feed' group by all",
+    );
+    assert!(count(&fed, "0") >= 3 && count(&fed, "1") >= 100, "clumps and spheres were fed: {fed:?}");
+    assert_eq!(fed.iter().map(|x| x.1).sum::<i64>() as u64, m["mass_balance"]["fed_count"].as_u64().unwrap());
+    let terminal = duckdb_rows(
+        &one,
+        "select max(n) from (select count(*) n from read_parquet('RUN/events/*.parquet') where event in ('pass', 'discharge', 'lost') group by particle_id)",
+    );
+    assert_eq!(terminal, vec!["1"]);
+    // unit quaternions (to 1e-12) for the clumps, the identity for the spheres
+    let q = duckdb_rows(
+        &one,
+        "select size_class, max(abs(qx*qx + qy*qy + qz*qz + qw*qw - 1)) < 1e-12, min(qw) = 1 from read_parquet('RUN/final_states/*.parquet') group by all order by all",
+    );
+    assert_eq!(q, vec!["0 True False", "1 True True"]);
+    for table in ["events", "final_states"] {
+        let (a, b) = (rows_bitwise(&read_all(&one.join(table))), rows_bitwise(&read_all(&two.join(table))));
+        assert_eq!(a, b, "{table} differ between 1 and 2 threads");
+    }
+}
+
+/// A clump run killed inside a checkpoint write and resumed gives the uninterrupted run's events
+/// and final states bit for bit (the checkpoint holds the bodies: orientation, angular momentum).
+#[test]
+fn a_killed_clump_run_resumes_to_the_same_run() {
+    let dir = scratch("clump-resume");
+    let text = std::fs::read_to_string(repo().join("tests/scenes/good/clump-screen.yaml"))
+        .unwrap()
+        .replace("../../../scenes/", &format!("{}/scenes/", repo().display()));
+    let plain = dir.join("plain.yaml");
+    std::fs::write(&plain, &text).unwrap();
+    let checkpointed = dir.join("checkpointed.yaml");
+    std::fs::write(&checkpointed, format!("{text}  checkpoint: {{interval_s: 0.05}}\n")).unwrap();
+    let reference = dir.join("reference");
+    simulate(&plain, &reference, "1");
+
+    let run = dir.join("run");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_screenflow"))
+        .args(["simulate", checkpointed.to_str().unwrap(), "--out", run.to_str().unwrap(), "--quiet"])
+        .env("SCREENFLOW_FAULT", "checkpoint-write:6")
+        .output()
+        .unwrap();
+    assert!(String::from_utf8_lossy(&out.stderr).contains("fault injected"), "{}", stderr(&out));
+    let out = screenflow(&["simulate", "--resume", run.to_str().unwrap(), "--quiet", "--threads", "2"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    for table in ["events", "final_states"] {
+        let (a, b) = (rows_bitwise(&read_all(&reference.join(table))), rows_bitwise(&read_all(&run.join(table))));
+        assert_eq!(a.len(), b.len(), "{table}");
+        assert!(a == b, "{table}: the resumed clump run differs from the uninterrupted one");
+    }
+}
