@@ -119,7 +119,10 @@ pub struct VibrationReport {
 
 struct ParticleKind {
     material: MaterialId,
+    /// The smallest contact radius (a clump's smallest sphere).
     radius_m: f64,
+    /// The mass in the contact's m*: a clump's whole (smallest) mass; None = the sphere's own.
+    mass_kg: Option<f64>,
 }
 
 /// Computes the report of a resolved scene.
@@ -136,7 +139,9 @@ pub fn report(scene: &Scene) -> Report {
                 .iter()
                 .flat_map(|k| k.spheres_m.iter().map(|s| s[3]))
                 .fold(if class.clumps.is_empty() { class.radius_m } else { f64::INFINITY }, f64::min);
-            kinds.push(ParticleKind { material: feed.material, radius_m: contact_radius });
+            // LIGGGHTS and dem put the clump's mass in m* (validation.md 2.3)
+            let body_mass = class.clumps.iter().map(|k| k.mass_kg).reduce(f64::min);
+            kinds.push(ParticleKind { material: feed.material, radius_m: contact_radius, mass_kg: body_mass });
             classes.push(ClassReport {
                 size_mm: class.size_m * 1e3,
                 mass_percent: class.mass_fraction * 100.0,
@@ -163,7 +168,7 @@ pub fn report(scene: &Scene) -> Report {
         }
     }
     let initial_particles = scene.particles.as_ref().map(|p| {
-        kinds.push(ParticleKind { material: p.material, radius_m: p.min_radius_m });
+        kinds.push(ParticleKind { material: p.material, radius_m: p.min_radius_m, mass_kg: None });
         InitialReport { count: p.count, min_radius_m: p.min_radius_m, max_radius_m: p.max_radius_m }
     });
 
@@ -306,7 +311,7 @@ fn shortest_contact(scene: &Scene, kinds: &[ParticleKind], speed: f64) -> Contac
         ContactReport { kind: "none", radius_m: 0.0, duration_s: f64::INFINITY, max_overlap_fraction_of_radius: 0.0 };
     for k in kinds {
         let density = scene.materials[k.material].density_kg_m3.unwrap_or(f64::NAN);
-        let mass = density * 4.0 / 3.0 * PI * k.radius_m.powi(3);
+        let mass = k.mass_kg.unwrap_or(density * 4.0 / 3.0 * PI * k.radius_m.powi(3));
         let mut consider = |kind: &'static str, m_eff: f64, r_eff: f64, y_eff: f64| {
             let impact = hertz_impact(y_eff, r_eff, m_eff, speed);
             if impact.contact_time < best.duration_s {

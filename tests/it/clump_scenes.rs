@@ -70,3 +70,80 @@ fn a_clump_class_is_scaled_to_its_sieve_size() {
     );
     assert!(report.smallest_rayleigh_radius_m <= smallest);
 }
+
+/// The study's scenes: the pilot screen and the twelve Table 2 variants.
+pub const STUDY_SCENES: &[&str] = &[
+    "pilot-90cm",
+    "length-60cm",
+    "length-75cm",
+    "length-90cm",
+    "slot-ar2-flow",
+    "slot-ar2-perp",
+    "slot-ar3-flow",
+    "slot-ar3-perp",
+    "slot-ar4-flow",
+    "slot-ar4-perp",
+    "open-area-7x7",
+    "open-area-6x6",
+    "open-area-5x5",
+];
+
+/// The clump shares every clump variant gives each class.
+const CLUMP_SHAPE: &str = "shape: clump, templates: {rock-blocky: 0.34, rock-elongated: 0.33, rock-flat: 0.33}}";
+/// Time step of the clump variants: a clump's smallest sphere is about 11 % of its sieve size
+/// (0.31 mm for the 2.8 mm class), whose Rayleigh time, 12.6 us, allows at most 3.2e-6 s.
+const CLUMP_DT: &str = "dt_s: 2.5e-6                 # clumps: 20 % of the Rayleigh time of the smallest sphere";
+
+/// A study scene with its spheres made clumps of the three bundled templates.
+fn clump_variant(name: &str, text: &str) -> String {
+    let mut out = format!(
+        "# GENERATED from scenes/{name}.yaml by tests/it/clump_scenes.rs (SCREENFLOW_BLESS=1 cargo test clump_variants):\n\
+         # the same screen and feed, every size class made of clumps of the three bundled templates\n\
+         # (scenes/templates/, mass shares 0.34 / 0.33 / 0.33), each scaled so that its sieve size is the\n\
+         # class size (docs/clumps.md), and the time step halved for their smaller spheres.\n"
+    );
+    for line in text.lines() {
+        let line = if line.starts_with("name: ") {
+            format!("{line}-clumps")
+        } else if line.trim_start().starts_with("dt_s:") {
+            format!("  {CLUMP_DT}")
+        } else {
+            line.replace("shape: sphere}", CLUMP_SHAPE)
+        };
+        out.push_str(&line);
+        out.push('\n');
+        if line.trim_start().starts_with("initial_velocity_m_s:") {
+            out.push_str("  templates:\n");
+            for t in ["rock-blocky", "rock-elongated", "rock-flat"] {
+                out.push_str(&format!("    {t}: {{file: templates/{t}.txt}}\n"));
+            }
+        }
+    }
+    out
+}
+
+/// scenes/<study scene>-clumps.yaml are the study's scenes with clumps (regenerate with
+/// SCREENFLOW_BLESS=1); each resolves, has only clump classes, and passes `check`.
+#[test]
+fn clump_variants_are_the_sphere_scenes_with_clumps() {
+    for name in STUDY_SCENES {
+        let text = std::fs::read_to_string(repo().join(format!("scenes/{name}.yaml"))).unwrap();
+        let expected = clump_variant(name, &text);
+        let path = repo().join(format!("scenes/{name}-clumps.yaml"));
+        if std::env::var_os("SCREENFLOW_BLESS").is_some() {
+            std::fs::write(&path, &expected).unwrap();
+        }
+        let on_disk = std::fs::read_to_string(&path).unwrap_or_default();
+        assert_eq!(
+            on_disk,
+            expected,
+            "{} is out of date: SCREENFLOW_BLESS=1 cargo test clump_variants",
+            path.display()
+        );
+        let scene = screenflow::scene::load(&path).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let feed = scene.feed.as_ref().unwrap();
+        assert!(feed.classes.iter().all(|c| c.shape == ParticleShape::Clump && c.clumps.len() == 3), "{name}");
+        let report = screenflow::check::report(&scene);
+        assert!(report.stable, "{name}: dt {} above the stable {}", scene.dt_s, report.stable_dt_s);
+    }
+}

@@ -1,0 +1,80 @@
+# GENERATED from scenes/length-90cm.yaml by tests/it/clump_scenes.rs (SCREENFLOW_BLESS=1 cargo test clump_variants):
+# the same screen and feed, every size class made of clumps of the three bundled templates
+# (scenes/templates/, mass shares 0.34 / 0.33 / 0.33), each scaled so that its sieve size is the
+# class size (docs/clumps.md), and the time step halved for their smaller spheres.
+# Study variant length-90cm (shared/reference/pilot-screen.md, Table 2), spheres of the class sizes. Values marked CHOICE are not stated by the study: they are ours, kept as
+# parameters. Everything else is the study's Table 1 and machine description.
+name: length-90cm-clumps
+description: >
+  Table 2 length series: 6 x 2 panels (90 cm long), 10.5 mm square apertures.
+seed: 20261213
+threads: 2
+time:
+  dt_s: 2.5e-6                 # clumps: 20 % of the Rayleigh time of the smallest sphere
+  duration_s: 30.0             # study: 25 to 35 s
+materials:
+  rock:
+    density_kg_m3: 2700        # study, Table 1
+    youngs_modulus_pa: 5.0e7   # study, Table 1
+    poisson_ratio: 0.45        # study, Table 1
+  polyurethane:
+    # CHOICE: the study gives one set of elastic constants; the deck is given the same.
+    youngs_modulus_pa: 5.0e7
+    poisson_ratio: 0.45
+contact:
+  normal: hertz
+  tangential: history          # study: Hertz-Mindlin (no-slip), tangential history
+  rolling: cdt                 # CHOICE: LIGGGHTS' constant directional torque model
+interactions:
+  - between: [rock, rock]
+    restitution: 0.3           # study, Table 1
+    sliding_friction: 0.5      # study, Table 1
+    rolling_friction: 0.01     # study, Table 1
+  - between: [rock, polyurethane]
+    restitution: 0.3           # CHOICE: the study's particle values for the deck too
+    sliding_friction: 0.5
+    rolling_friction: 0.01
+deck:
+  material: polyurethane
+  incline_deg: 10              # study
+  panels_along: 6              # study, Table 2: 6 x 2 panels of 15 x 15 cm
+  panels_across: 2
+  panel_length_mm: 150
+  panel_width_mm: 150
+  thickness_mm: 10             # CHOICE: not stated; straight (untapered) aperture walls
+  apertures:
+    shape: square
+    width_mm: 10.5             # study
+    layout:
+      count: {along: 7, across: 7}   # CHOICE: pattern not stated; 7 x 7 as the study's densest open-area panel
+  side_walls: {height_mm: 200} # CHOICE
+  back_wall: {height_mm: 200}  # CHOICE
+vibration:
+  # 4 mm read as the peak displacement (half stroke, as LIGGGHTS' wiggle takes it): 10.1 g.
+  amplitude_mm: 4.0            # study
+  frequency_hz: 25             # study
+  angle_deg: 95                # study: 95 degrees from the horizontal (downstream horizontal, see docs)
+feed:
+  material: rock
+  mass_rate_t_h: 25            # study
+  classes:                     # study: feed size distribution, mass %
+    - {size_mm: 26.6, mass_percent: 10, shape: clump, templates: {rock-blocky: 0.34, rock-elongated: 0.33, rock-flat: 0.33}}
+    - {size_mm: 20.6, mass_percent: 10, shape: clump, templates: {rock-blocky: 0.34, rock-elongated: 0.33, rock-flat: 0.33}}
+    - {size_mm: 15.7, mass_percent: 20, shape: clump, templates: {rock-blocky: 0.34, rock-elongated: 0.33, rock-flat: 0.33}}
+    - {size_mm: 12.1, mass_percent: 8, shape: clump, templates: {rock-blocky: 0.34, rock-elongated: 0.33, rock-flat: 0.33}}
+    - {size_mm: 9.5, mass_percent: 14, shape: clump, templates: {rock-blocky: 0.34, rock-elongated: 0.33, rock-flat: 0.33}}
+    - {size_mm: 6.7, mass_percent: 14, shape: clump, templates: {rock-blocky: 0.34, rock-elongated: 0.33, rock-flat: 0.33}}
+    - {size_mm: 4.7, mass_percent: 14, shape: clump, templates: {rock-blocky: 0.34, rock-elongated: 0.33, rock-flat: 0.33}}
+    - {size_mm: 2.8, mass_percent: 10, shape: clump, templates: {rock-blocky: 0.34, rock-elongated: 0.33, rock-flat: 0.33}}
+  box:                         # CHOICE: feeder box over the first panel, deck frame
+    x_mm: [20, 170]
+    y_mm: [15, 285]
+    z_mm: [40, 140]
+  initial_velocity_m_s: [0.0, 0.0, -0.5]   # CHOICE
+  templates:
+    rock-blocky: {file: templates/rock-blocky.txt}
+    rock-elongated: {file: templates/rock-elongated.txt}
+    rock-flat: {file: templates/rock-flat.txt}
+outputs:
+  events: true
+  diagnostics: {interval_s: 0.05}
