@@ -41,6 +41,9 @@ pub struct Header {
     pub particle_steps: u64,
     #[serde(default)]
     pub sphere_steps: u64,
+    /// Wall time spent on the run up to this checkpoint, s.
+    #[serde(default)]
+    pub wall_time_s: f64,
     /// The runner's balance (scenes without a screen; a screen keeps its own in its state).
     pub balance: MassBalance,
     /// Every table's complete parts at this step: a resume removes the parts after them.
@@ -163,6 +166,7 @@ mod tests {
             step,
             particle_steps: 7,
             sphere_steps: 9,
+            wall_time_s: 1.5,
             balance: MassBalance::default(),
             tables: BTreeMap::new(),
         }

@@ -32,6 +32,8 @@ pub struct RunDir {
     pub diagnostics: Option<TableWriter<DiagnosticsRows>>,
     manifest: Manifest,
     started: Instant,
+    /// Wall time of the run before the checkpoint it resumed from, s.
+    wall_before_s: f64,
     scene_text: String,
     final_states: Option<TableStats>,
 }
@@ -74,16 +76,7 @@ impl RunDir {
             tables: BTreeMap::new(),
         };
         manifest.write(path)?;
-        Ok(RunDir {
-            path: path.to_path_buf(),
-            events,
-            states,
-            diagnostics,
-            manifest,
-            started: Instant::now(),
-            scene_text,
-            final_states: None,
-        })
+        Ok(RunDir::assemble(path, (events, states, diagnostics), manifest, scene_text, 0.0))
     }
 
     /// Reopens the run in `path` to resume it after a checkpoint whose tables held `done`: the
@@ -95,6 +88,7 @@ impl RunDir {
         threads: u32,
         options: PartOptions,
         done: &BTreeMap<String, TableStats>,
+        wall_before_s: f64,
     ) -> Result<Self, Error> {
         let text = std::fs::read_to_string(path.join("manifest.json"))
             .map_err(|e| Error::io(format!("cannot read {}", path.join("manifest.json").display()), e))?;
@@ -116,16 +110,27 @@ impl RunDir {
         manifest.finished_at = None;
         manifest.threads = threads;
         manifest.write(path)?;
-        Ok(RunDir {
+        Ok(RunDir::assemble(path, (events, states, diagnostics), manifest, scene_text, wall_before_s))
+    }
+
+    fn assemble(path: &Path, writers: Writers, manifest: Manifest, scene_text: String, wall_before_s: f64) -> RunDir {
+        let (events, states, diagnostics) = writers;
+        RunDir {
             path: path.to_path_buf(),
             events,
             states,
             diagnostics,
             manifest,
             started: Instant::now(),
+            wall_before_s,
             scene_text,
             final_states: None,
-        })
+        }
+    }
+
+    /// Wall time spent on the run: before the checkpoint it resumed from, and since.
+    pub fn wall_time_s(&self) -> f64 {
+        self.wall_before_s + self.started.elapsed().as_secs_f64()
     }
 
     /// The resolved scene as every file's metadata holds it.
@@ -208,7 +213,7 @@ impl RunDir {
             tables.insert("final_states".to_string(), stats);
         }
 
-        let wall = self.started.elapsed().as_secs_f64();
+        let wall = self.wall_time_s();
         let m = &mut self.manifest;
         m.status = outcome.status;
         m.error = outcome.error;

@@ -160,7 +160,7 @@ pub fn resume(run_dir: &Path, scene_path: Option<&Path>, options: &RunOptions) -
     pool.install(|| {
         let mut runner = Runner::new(&scene, &source, &report, options);
         runner.restore(&ckpt)?;
-        let dir = RunDir::reopen(run_dir, &scene, threads, PartOptions::default(), &h.tables)?;
+        let dir = RunDir::reopen(run_dir, &scene, threads, PartOptions::default(), &h.tables, h.wall_time_s)?;
         runner.run(dir, Some(h.step))
     })
 }
@@ -258,6 +258,7 @@ impl<'a> Runner<'a> {
             step,
             particle_steps: self.particle_steps,
             sphere_steps: self.sphere_steps,
+            wall_time_s: run_dir.wall_time_s(),
             balance: self.balance,
             tables,
         };

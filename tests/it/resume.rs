@@ -191,8 +191,11 @@ fn sigkill_then_sigterm_then_resume_gives_the_same_run() {
     if out.status.code() == Some(143) {
         assert!(err.contains("the last checkpoint is step"), "{err}");
         assert_eq!(manifest(&run)["status"], "interrupted");
+        let wall_before = manifest(&run)["wall_time_s"].as_f64().unwrap();
         let out = resume(&run, &[]);
         assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+        // the wall time counts the run before the checkpoint it resumed from
+        assert!(manifest(&run)["wall_time_s"].as_f64().unwrap() > wall_before, "{}", manifest(&run));
     } else {
         // the run finished before the signal arrived
         assert_eq!(out.status.code(), Some(0), "{err}");
