@@ -1,7 +1,8 @@
 # GENERATED from scenes/open-area-5x5.yaml by tests/it/clump_scenes.rs (SCREENFLOW_BLESS=1 cargo test clump_variants):
 # the same screen and feed, every size class made of clumps of the three bundled templates
 # (scenes/templates/, mass shares 0.34 / 0.33 / 0.33), each scaled so that its sieve size is the
-# class size (docs/clumps.md), and the time step halved for their smaller spheres.
+# class size (docs/clumps.md). The study's time step holds: the templates' smallest spheres
+# (radius 0.2 of the intermediate dimension) keep the Rayleigh time above 4 x 5 us.
 # Study variant open-area-5x5 (shared/reference/pilot-screen.md, Table 2), spheres of the class sizes. Values marked CHOICE are not stated by the study: they are ours, kept as
 # parameters. Everything else is the study's Table 1 and machine description.
 name: open-area-5x5-clumps
@@ -10,7 +11,7 @@ description: >
 seed: 20261213
 threads: 2
 time:
-  dt_s: 2.5e-6                 # clumps: 20 % of the Rayleigh time of the smallest sphere
+  dt_s: 5.0e-6                 # study, Table 1
   duration_s: 30.0             # study: 25 to 35 s
 materials:
   rock:

@@ -4,7 +4,8 @@
 //! dimension is 1) filled by `spheres` spheres: one at the centre with the smallest semi-axis
 //! as radius, the others centred at random points of the ellipsoid shrunk to 80 %, each about as
 //! large as fits inside the ellipsoid there (its distance to the nearest of 4,000 surface
-//! points, shrunk by a random factor between 0.8 and 1 for an uneven surface).
+//! points, shrunk by a random factor between 0.8 and 1 for an uneven surface), kept when its
+//! radius is at least `min_radius`.
 
 use glam::DVec3;
 use rand::{RngExt, SeedableRng};
@@ -22,7 +23,15 @@ pub struct RockShape {
     pub elongation: f64,
     /// Shortest / intermediate dimension, in (0, 1].
     pub flatness: f64,
+    /// Smallest radius of a sphere, as a fraction of the intermediate dimension. Small spheres
+    /// carry the whole clump's mass in their contacts: they set the time step (Rayleigh time) and
+    /// overlap deepest on impact, so a soft rock needs them not too small.
+    pub min_radius: f64,
 }
+
+/// The default smallest sphere: 0.2 of the intermediate dimension (the sphere's diameter is 40 %
+/// of it), which keeps the Rayleigh time of the study's rock above 4 x its 5 us time step.
+pub const DEFAULT_MIN_RADIUS: f64 = 0.2;
 
 /// Points of the ellipsoid's surface (a Fibonacci set of directions, scaled), to measure the
 /// room a sphere has: its nearest surface point, to within the set's spacing.
@@ -49,6 +58,13 @@ pub fn rock(name: &str, shape: RockShape, seed: u64) -> Result<Template, String>
     if !(shape.flatness > 0.0 && shape.flatness <= 1.0) {
         return Err(format!("flatness {} is outside (0, 1]", shape.flatness));
     }
+    if !(shape.min_radius > 0.0 && shape.min_radius <= 0.5 * shape.flatness) {
+        return Err(format!(
+            "min_radius {} is outside (0, flatness / 2 = {}]: no sphere that large fits",
+            shape.min_radius,
+            0.5 * shape.flatness
+        ));
+    }
     let axes = DVec3::new(shape.elongation, 1.0, shape.flatness) * 0.5;
     let surface = surface_points(axes);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -66,7 +82,7 @@ pub fn rock(name: &str, shape: RockShape, seed: u64) -> Result<Template, String>
         let p = u * 0.8 * axes;
         let room = surface.iter().map(|q| (*q - p).length()).fold(f64::INFINITY, f64::min);
         let r = room * (0.8 + 0.2 * rng.random::<f64>());
-        if r > 0.1 * axes.min_element() {
+        if r >= shape.min_radius {
             centres.push(p);
             radii.push(r);
         }
@@ -81,7 +97,7 @@ mod tests {
 
     #[test]
     fn rocks_are_deterministic_and_as_elongated_as_asked() {
-        let shape = RockShape { spheres: 12, elongation: 1.8, flatness: 0.6 };
+        let shape = RockShape { spheres: 12, elongation: 1.8, flatness: 0.6, min_radius: 0.05 };
         let a = rock("r", shape, 5).unwrap();
         assert_eq!(a, rock("r", shape, 5).unwrap());
         assert_ne!(a, rock("r", shape, 6).unwrap());

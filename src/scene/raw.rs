@@ -318,6 +318,9 @@ pub struct RawRockShape {
     pub elongation: f64,
     /// Shortest / intermediate dimension, in (0, 1].
     pub flatness: f64,
+    /// Smallest sphere radius as a fraction of the intermediate dimension. Default 0.2.
+    #[serde(default)]
+    pub min_radius: Option<f64>,
     pub seed: u64,
 }
 

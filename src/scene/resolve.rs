@@ -573,7 +573,12 @@ fn resolve_templates(c: &mut Checker, f: &RawFeed) -> BTreeMap<String, MeasuredT
                 c.fail(&format!("{path}.generate.spheres"), g.spheres, format!("at most {MAX_GENERATED_SPHERES}"));
                 continue;
             }
-            let shape = RockShape { spheres: g.spheres, elongation: g.elongation, flatness: g.flatness };
+            let shape = RockShape {
+                spheres: g.spheres,
+                elongation: g.elongation,
+                flatness: g.flatness,
+                min_radius: g.min_radius.unwrap_or(crate::clump::generate::DEFAULT_MIN_RADIUS),
+            };
             crate::clump::generate::rock(name, shape, g.seed)
                 .map(|t| t.scaled(scale))
                 .map_err(|e| (format!("{path}.generate"), e))

@@ -1,7 +1,7 @@
 //! Clump shapes in scenes: the bundled templates are the generator's output; a clump class is
 //! scaled so that its sieve size is the class size, and its mass, rate and Rayleigh time follow.
 
-use screenflow::clump::generate::{RockShape, rock};
+use screenflow::clump::generate::{DEFAULT_MIN_RADIUS, RockShape, rock};
 use screenflow::clump::{Template, mass_properties, sieve_size};
 use screenflow::scene::raw::ParticleShape;
 
@@ -15,10 +15,11 @@ const BUNDLED: &[(&str, usize, f64, f64, u64)] =
 #[test]
 fn bundled_templates_are_the_generators_output() {
     for &(name, spheres, elongation, flatness, seed) in BUNDLED {
-        let t = rock(name, RockShape { spheres, elongation, flatness }, seed).unwrap();
+        let shape = RockShape { spheres, elongation, flatness, min_radius: DEFAULT_MIN_RADIUS };
+        let t = rock(name, shape, seed).unwrap();
         let path = repo().join(format!("scenes/templates/{name}.txt"));
         let text = format!(
-            "# generated: {spheres} spheres, elongation {elongation}, flatness {flatness}, seed {seed}\n{}",
+            "# generated: {spheres} spheres, elongation {elongation}, flatness {flatness}, smallest radius {DEFAULT_MIN_RADIUS}, seed {seed}\n{}",
             t.to_text()
         );
         if std::env::var_os("SCREENFLOW_BLESS").is_some() {
@@ -27,7 +28,8 @@ fn bundled_templates_are_the_generators_output() {
         let on_disk = std::fs::read_to_string(&path).unwrap_or_default();
         assert_eq!(on_disk, text, "{} is out of date: SCREENFLOW_BLESS=1 cargo test bundled_templates", path.display());
         let read = Template::read(&path, 1.0).unwrap();
-        assert_eq!(read.centres.len(), spheres);
+        assert_eq!(read.centres.len(), spheres, "{name}: the generator placed fewer spheres than asked");
+        assert!(read.radii.iter().all(|&r| r >= DEFAULT_MIN_RADIUS), "{name}");
     }
 }
 
@@ -90,9 +92,6 @@ pub const STUDY_SCENES: &[&str] = &[
 
 /// The clump shares every clump variant gives each class.
 const CLUMP_SHAPE: &str = "shape: clump, templates: {rock-blocky: 0.34, rock-elongated: 0.33, rock-flat: 0.33}}";
-/// Time step of the clump variants: a clump's smallest sphere is about 11 % of its sieve size
-/// (0.31 mm for the 2.8 mm class), whose Rayleigh time, 12.6 us, allows at most 3.2e-6 s.
-const CLUMP_DT: &str = "dt_s: 2.5e-6                 # clumps: 20 % of the Rayleigh time of the smallest sphere";
 
 /// A study scene with its spheres made clumps of the three bundled templates.
 fn clump_variant(name: &str, text: &str) -> String {
@@ -100,13 +99,12 @@ fn clump_variant(name: &str, text: &str) -> String {
         "# GENERATED from scenes/{name}.yaml by tests/it/clump_scenes.rs (SCREENFLOW_BLESS=1 cargo test clump_variants):\n\
          # the same screen and feed, every size class made of clumps of the three bundled templates\n\
          # (scenes/templates/, mass shares 0.34 / 0.33 / 0.33), each scaled so that its sieve size is the\n\
-         # class size (docs/clumps.md), and the time step halved for their smaller spheres.\n"
+         # class size (docs/clumps.md). The study's time step holds: the templates' smallest spheres\n\
+         # (radius 0.2 of the intermediate dimension) keep the Rayleigh time above 4 x 5 us.\n"
     );
     for line in text.lines() {
         let line = if line.starts_with("name: ") {
             format!("{line}-clumps")
-        } else if line.trim_start().starts_with("dt_s:") {
-            format!("  {CLUMP_DT}")
         } else {
             line.replace("shape: sphere}", CLUMP_SHAPE)
         };
