@@ -141,6 +141,12 @@ pub struct Screen {
     pending_remove: Vec<u64>,
     /// Indices of world particles near the feed box, and the neighbour build they belong to.
     near_box: Vec<usize>,
+    /// `near_box` by cell of [`Screen::box_cell_m`] (deck frame, positions at the last refresh):
+    /// the feeder's overlap test looks only at a candidate's own and neighbouring cells.
+    box_cells: HashMap<[i64; 3], Vec<usize>>,
+    box_cell_m: f64,
+    /// Set by a restore: the cells are made again from `near_box` before the next feed.
+    cells_stale: bool,
     membership_builds: u64,
     box_min: DVec3,
     box_max: DVec3,
@@ -174,6 +180,11 @@ impl Screen {
             gravity_deck: frame.to_deck(world.config().gravity),
             pending_remove: Vec::new(),
             near_box: Vec::new(),
+            box_cells: HashMap::new(),
+            // a new particle (radius <= largest) overlaps a world sphere (radius <= largest) only
+            // within 2 x largest; 2 mm covers what a sphere moves between refreshes (< skin <= 1 mm)
+            box_cell_m: 2.0 * largest_radius_m + 2e-3,
+            cells_stale: false,
             membership_builds: u64::MAX,
             box_min: DVec3::from(feed.box_min_m),
             box_max: DVec3::from(feed.box_max_m),
@@ -199,13 +210,17 @@ impl Screen {
     pub fn feed(&mut self, world: &mut World, step: u64, t: f64, events: &mut Vec<Event>) {
         if world.neighbor_builds() != self.membership_builds || step % APPLY_EVERY == 0 {
             self.refresh_box_membership(world);
+        } else if self.cells_stale {
+            self.index_box_cells(world);
         }
-        let (frame, near_box, pending, g) = (&self.frame, &self.near_box, &self.pending_add, self.gravity_deck);
+        self.cells_stale = false;
+        let (frame, cells, cell_m, pending, g) =
+            (&self.frame, &self.box_cells, self.box_cell_m, &self.pending_add, self.gravity_deck);
         let particles = world.particles();
         let (positions, radii) = (particles.positions(), particles.radii());
         let overlaps = |p: DVec3, r: f64, q: DVec3, rq: f64| (p - q).length_squared() < (r + rq) * (r + rq);
         let created = self.feeder.feed(t, |p, r, new| {
-            near_box.iter().any(|&i| overlaps(p, r, frame.to_deck(positions[i]), radii[i]))
+            near_cells(cells, cell_m, p).any(|&i| overlaps(p, r, frame.to_deck(positions[i]), radii[i]))
                 || pending.iter().any(|(n, t0)| overlaps(p, r, free_flight(n, t - t0, g).0, n.radius_m))
                 || new.iter().any(|n| overlaps(p, r, n.position_m, n.radius_m))
         });
@@ -285,6 +300,17 @@ impl Screen {
             }
         }
         self.membership_builds = world.neighbor_builds();
+        self.index_box_cells(world);
+    }
+
+    /// Sorts `near_box` into cells by the particles' current positions.
+    fn index_box_cells(&mut self, world: &World) {
+        self.box_cells.clear();
+        let positions = world.particles().positions();
+        for &i in &self.near_box {
+            let cell = cell_of(self.frame.to_deck(positions[i]), self.box_cell_m);
+            self.box_cells.entry(cell).or_default().push(i);
+        }
     }
 
     /// Detects the events of the step just done at time `t`.
@@ -483,6 +509,8 @@ impl Screen {
         self.pending_remove = (0..n).map(|_| d.u64()).collect::<Result<_, _>>()?;
         let n = d.len(8)?;
         self.near_box = (0..n).map(|_| d.u64().map(|i| i as usize)).collect::<Result<_, _>>()?;
+        self.box_cells.clear();
+        self.cells_stale = true;
         self.membership_builds = d.u64()?;
         let b = &mut self.balance;
         for n in
@@ -506,6 +534,20 @@ impl Screen {
     pub fn is_on_deck(&self, id: u64) -> bool {
         !self.terminated.contains(&id)
     }
+}
+
+fn cell_of(p: DVec3, cell_m: f64) -> [i64; 3] {
+    let c = (p / cell_m).floor();
+    [c.x as i64, c.y as i64, c.z as i64]
+}
+
+/// The world indices in the cell of `p` and its 26 neighbours.
+fn near_cells<'a>(cells: &'a HashMap<[i64; 3], Vec<usize>>, cell_m: f64, p: DVec3) -> impl Iterator<Item = &'a usize> {
+    let [x, y, z] = cell_of(p, cell_m);
+    (-1..=1)
+        .flat_map(move |dx| (-1..=1).flat_map(move |dy| (-1..=1).map(move |dz| [x + dx, y + dy, z + dz])))
+        .filter_map(move |c| cells.get(&c))
+        .flatten()
 }
 
 /// Position and velocity (deck frame) of a created particle `elapsed` seconds after its
