@@ -327,7 +327,8 @@ fn partition<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &PartitionDat
             .label(label)
             .legend(|(x, y)| Circle::new((x + 12, y), 0, WHITE.filled()));
     }
-    legend(&mut chart, SeriesLabelPosition::UpperLeft, 16)?;
+    // a partition curve rises to the right: its lower right corner is empty
+    legend(&mut chart, SeriesLabelPosition::LowerRight, 16)?;
     Ok(())
 }
 
