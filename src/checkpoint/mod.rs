@@ -33,6 +33,9 @@ pub struct Header {
     pub schema_version: String,
     /// The resolved scene as manifest.json has it, less its `source_file` (compact JSON text).
     pub scene: String,
+    /// The resolved scene exactly as the files' metadata holds it.
+    #[serde(default)]
+    pub scene_metadata: String,
     /// The scene file the run was started from, and its text (a resume needs nothing else).
     pub scene_file: PathBuf,
     pub scene_yaml: String,
@@ -161,6 +164,7 @@ mod tests {
             screenflow_version: "0.1.0".into(),
             schema_version: "1".into(),
             scene: "{}".into(),
+            scene_metadata: "{}".into(),
             scene_file: "scene.yaml".into(),
             scene_yaml: "name: x".into(),
             step,

@@ -81,10 +81,12 @@ impl RunDir {
 
     /// Reopens the run in `path` to resume it after a checkpoint whose tables held `done`: the
     /// part files written after it (and any temporary file) are removed, the writers go on
-    /// numbering parts after them, and the manifest says `running` again.
+    /// numbering parts after them (their metadata holds `scene_text`, the run's), and the
+    /// manifest says `running` again.
     pub fn reopen(
         path: &Path,
         scene: &Scene,
+        scene_text: &str,
         threads: u32,
         options: PartOptions,
         done: &BTreeMap<String, TableStats>,
@@ -103,7 +105,7 @@ impl RunDir {
             std::fs::remove_dir_all(&final_states)
                 .map_err(|e| Error::io(format!("cannot remove {}", final_states.display()), e))?;
         }
-        let scene_text = manifest.scene.to_string();
+        let scene_text = scene_text.to_string();
         let (events, states, diagnostics) = open_writers(path, scene, &scene_text, options, done)?;
         manifest.status = Status::Running;
         manifest.error = None;

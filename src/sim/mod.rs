@@ -160,7 +160,13 @@ pub fn resume(run_dir: &Path, scene_path: Option<&Path>, options: &RunOptions) -
     pool.install(|| {
         let mut runner = Runner::new(&scene, &source, &report, options);
         runner.restore(&ckpt)?;
-        let dir = RunDir::reopen(run_dir, &scene, threads, PartOptions::default(), &h.tables, h.wall_time_s)?;
+        let metadata = if h.scene_metadata.is_empty() {
+            serde_json::to_value(&scene).expect("a resolved scene serializes").to_string()
+        } else {
+            h.scene_metadata.clone()
+        };
+        let dir =
+            RunDir::reopen(run_dir, &scene, &metadata, threads, PartOptions::default(), &h.tables, h.wall_time_s)?;
         runner.run(dir, Some(h.step))
     })
 }
@@ -253,6 +259,7 @@ impl<'a> Runner<'a> {
             screenflow_version: env!("CARGO_PKG_VERSION").to_string(),
             schema_version: crate::output::columns::SCHEMA_VERSION.to_string(),
             scene: identity(self.scene),
+            scene_metadata: run_dir.scene_text().to_string(),
             scene_file: self.source.path.clone(),
             scene_yaml: self.source.text.clone(),
             step,

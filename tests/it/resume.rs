@@ -63,6 +63,12 @@ fn assert_same_run(run: &Path, reference: &[Vec<String>; 2], what: &str) {
     assert_eq!(m["mass_balance_closes"], true, "{what}");
     let rows: usize = read_all(&run.join("events")).iter().map(|b| b.num_rows()).sum();
     assert_eq!(m["tables"]["events"]["rows"].as_u64(), Some(rows as u64), "{what}: manifest row count");
+    // every part, before and after the resume, carries the same scene in its metadata
+    let scenes: std::collections::BTreeSet<String> = crate::writer::parts(&run.join("events"))
+        .iter()
+        .map(|p| crate::run_dir::kv(p).into_iter().find(|(k, _)| k == "screenflow.scene").unwrap().1)
+        .collect();
+    assert_eq!(scenes.len(), 1, "{what}: the parts' scene metadata differ");
 }
 
 /// The reference: the same scene without checkpoints, uninterrupted (one per test: they run
@@ -120,7 +126,8 @@ fn a_run_killed_at_a_fault_point_resumes_to_the_same_run() {
             .enumerate()
     {
         let run = scratch(&format!("resume-fault-{k}"));
-        let out = simulate(&repo().join(SCENE), &run, Some(fault));
+        // the scene by its relative path: the resume resolves it from the absolute one
+        let out = simulate(Path::new(SCENE), &run, Some(fault));
         assert_ne!(out.status.code(), Some(0), "{fault}: the fault did not fire: {}", stderr(&out));
         assert!(stderr(&out).contains("fault injected"), "{fault}: {}", stderr(&out));
         assert_eq!(manifest(&run)["status"], "running", "{fault}: killed, the manifest was not rewritten");

@@ -11,7 +11,7 @@ use screenflow::output::{PartOptions, RunDir, RunOutcome};
 use crate::common::{repo, scratch};
 use crate::writer::{parts, synthetic_event};
 
-fn kv(path: &std::path::Path) -> Vec<(String, String)> {
+pub fn kv(path: &std::path::Path) -> Vec<(String, String)> {
     let reader = SerializedFileReader::new(File::open(path).unwrap()).unwrap();
     reader
         .metadata()
