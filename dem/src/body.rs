@@ -126,6 +126,10 @@ impl BodySet {
     pub fn members(&self, b: usize) -> &[u32] {
         &self.member[self.member_start[b] as usize..self.member_start[b + 1] as usize]
     }
+    /// Sub-spheres of all bodies together.
+    pub fn sphere_count(&self) -> usize {
+        self.member.len()
+    }
     /// Index of the body with id `id` (linear scan).
     pub fn index_of(&self, id: u64) -> Option<usize> {
         self.id.iter().position(|&x| x == id)

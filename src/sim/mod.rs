@@ -441,11 +441,7 @@ impl<'a> Runner<'a> {
     /// Particles in the world, a clump counting once.
     fn particles_alive(&self) -> usize {
         let b = self.world.bodies();
-        if b.is_empty() {
-            return self.world.particles().len();
-        }
-        let in_bodies: usize = (0..b.len()).map(|k| b.members(k).len()).sum();
-        self.world.particles().len() - in_bodies + b.len()
+        self.world.particles().len() - b.sphere_count() + b.len()
     }
 
     fn flush_events(&mut self, run_dir: &RunDir) -> Result<(), Error> {
