@@ -18,7 +18,11 @@
 //! kick, drift and Richardson orientation update and places its sub-spheres (then the
 //! displacement is measured); after 4, it sums its sub-spheres' forces and torques in member
 //! order, adds gravity on its mass, does its second half kick and sets the sub-sphere
-//! velocities ([`crate::integrate::rigid_richardson`]).
+//! velocities ([`crate::integrate::rigid_richardson`]). Both body passes run in parallel over
+//! bodies (each writes only its own sub-spheres). The rebuild then bins units (bodies by their
+//! bounding sphere, and free spheres) instead of particles, sorts particles by unit so that a
+//! body's sub-spheres are neighbours in memory, and lists pairs from the unit pairs
+//! ([`crate::neighbor::units`]).
 //!
 //! Determinism: no float reduction depends on the thread count (sums are per particle in a
 //! fixed order; the kinetic energy sums fixed chunks in chunk order; maxima are exact).
@@ -38,7 +42,7 @@ use crate::guard::{GuardCause, GuardLimits, GuardViolation};
 use crate::integrate::rigid_richardson::{self, RigidState};
 use crate::integrate::velocity_verlet;
 use crate::neighbor::pair_list::BuildInput;
-use crate::neighbor::{Blocks, Carried, MultiLevelGrid, Pair, PairConst, PairList, Periodicity};
+use crate::neighbor::{Blocks, BodyUnits, Carried, MultiLevelGrid, Pair, PairConst, PairList, Periodicity, Units};
 use crate::particle::{ParticleInit, ParticleSet};
 use crate::wall::{Wall, WallContact, WallShape};
 
@@ -123,6 +127,8 @@ pub(crate) struct ChunkScratch {
 #[derive(Default)]
 pub(crate) struct Neighbors {
     grid: MultiLevelGrid,
+    /// The search units of a world with bodies (unused without).
+    units: Units,
     pub(crate) list: PairList,
     pub(crate) x_build: Vec<DVec3>,
     pub(crate) perm: Vec<u32>,
@@ -282,6 +288,15 @@ impl World {
             return Vec::new();
         }
         self.nb.list.pairs.iter().map(|p| (ids[p.a as usize], ids[p.b as usize])).collect()
+    }
+
+    /// Particle indices of the listed pairs, in list order (empty while the list is stale):
+    /// with bodies, where sub-spheres share their body's id, the way to tell pairs apart.
+    pub fn listed_pair_indices(&self) -> Vec<(usize, usize)> {
+        if !self.nb.valid {
+            return Vec::new();
+        }
+        self.nb.list.pairs.iter().map(|p| (p.a as usize, p.b as usize)).collect()
     }
 
     /// Current particle–wall contact states (by particle chunk, then wall, particle, feature); a copy.
@@ -554,31 +569,38 @@ impl World {
         let dt = self.cfg.dt;
         let g = self.cfg.gravity;
         let p = &mut self.particles;
-        let b = &mut self.bodies;
-        for k in 0..b.len() {
-            let (s, e) = (b.member_start[k] as usize, b.member_start[k + 1] as usize);
+        let BodySet { member_start, member, arm, mass, inv_mass, inv_inertia, position, orientation, force, torque, velocity, angmom, omega, .. } = &mut self.bodies;
+        // Written per body k: its own columns at k and its members' particle columns, which no
+        // other body has (a sub-sphere belongs to one body): disjoint writes.
+        let (pv, pw) = (SendPtr(p.velocity.as_mut_ptr()), SendPtr(p.omega.as_mut_ptr()));
+        let (bf, bt) = (SendPtr(force.as_mut_ptr()), SendPtr(torque.as_mut_ptr()));
+        let (bv, bl, bw) = (SendPtr(velocity.as_mut_ptr()), SendPtr(angmom.as_mut_ptr()), SendPtr(omega.as_mut_ptr()));
+        let (pforce, ptorque) = (&p.force, &p.torque);
+        let (member_start, member, arm, mass, inv_mass, inv_inertia, position, orientation) = (&*member_start, &*member, &*arm, &*mass, &*inv_mass, &*inv_inertia, &*position, &*orientation);
+        for_each_body(mass.len(), |k| unsafe {
+            let (s, e) = (member_start[k] as usize, member_start[k + 1] as usize);
             let (mut f, mut t) = (DVec3::ZERO, DVec3::ZERO);
             for m in s..e {
-                let i = b.member[m] as usize;
-                f += p.force[i];
-                t += b.arm[m].cross(p.force[i]) + p.torque[i];
+                let i = member[m] as usize;
+                f += pforce[i];
+                t += arm[m].cross(pforce[i]) + ptorque[i];
             }
-            f += g * b.mass[k];
-            b.force[k] = f;
-            b.torque[k] = t;
+            f += g * mass[k];
+            *bf.get().add(k) = f;
+            *bt.get().add(k) = t;
             if kick {
-                let mut st = RigidState { x: b.position[k], v: b.velocity[k], l: b.angmom[k], omega: b.omega[k], q: b.orientation[k] };
-                rigid_richardson::final_integrate(dt, &mut st, f, t, b.inv_mass[k], b.inv_inertia[k]);
-                b.velocity[k] = st.v;
-                b.angmom[k] = st.l;
-                b.omega[k] = st.omega;
+                let mut st = RigidState { x: position[k], v: *bv.get().add(k), l: *bl.get().add(k), omega: *bw.get().add(k), q: orientation[k] };
+                rigid_richardson::final_integrate(dt, &mut st, f, t, inv_mass[k], inv_inertia[k]);
+                *bv.get().add(k) = st.v;
+                *bl.get().add(k) = st.l;
+                *bw.get().add(k) = st.omega;
                 for m in s..e {
-                    let i = b.member[m] as usize;
-                    p.velocity[i] = st.v + st.omega.cross(b.arm[m]);
-                    p.omega[i] = st.omega;
+                    let i = member[m] as usize;
+                    *pv.get().add(i) = st.v + st.omega.cross(arm[m]);
+                    *pw.get().add(i) = st.omega;
                 }
             }
-        }
+        });
     }
 
     /// Initial integration of the bodies (after the particle pass, which leaves sub-spheres
@@ -589,32 +611,49 @@ impl World {
         let per = self.cfg.periodic;
         let periodic = per.x.is_some() || per.y.is_some();
         let p = &mut self.particles;
-        let b = &mut self.bodies;
-        for k in 0..b.len() {
-            let mut st = RigidState { x: b.position[k], v: b.velocity[k], l: b.angmom[k], omega: b.omega[k], q: b.orientation[k] };
-            rigid_richardson::initial_integrate(dt, &mut st, b.force[k], b.torque[k], b.inv_mass[k], b.inv_inertia[k]);
-            b.position[k] = st.x;
-            b.velocity[k] = st.v;
-            b.angmom[k] = st.l;
-            b.omega[k] = st.omega;
-            b.orientation[k] = st.q;
+        let BodySet { member_start, member, offset, arm, force, torque, inv_mass, inv_inertia, position, velocity, angmom, omega, orientation, .. } = &mut self.bodies;
+        // Disjoint writes as in `body_forces`.
+        let (px, pv, pw) = (SendPtr(p.position.as_mut_ptr()), SendPtr(p.velocity.as_mut_ptr()), SendPtr(p.omega.as_mut_ptr()));
+        let (bx, bv, bl, bw, bq, barm) = (
+            SendPtr(position.as_mut_ptr()),
+            SendPtr(velocity.as_mut_ptr()),
+            SendPtr(angmom.as_mut_ptr()),
+            SendPtr(omega.as_mut_ptr()),
+            SendPtr(orientation.as_mut_ptr()),
+            SendPtr(arm.as_mut_ptr()),
+        );
+        let (member_start, member, offset, force, torque, inv_mass, inv_inertia) = (&*member_start, &*member, &*offset, &*force, &*torque, &*inv_mass, &*inv_inertia);
+        for_each_body(inv_mass.len(), |k| unsafe {
+            let mut st = RigidState { x: *bx.get().add(k), v: *bv.get().add(k), l: *bl.get().add(k), omega: *bw.get().add(k), q: *bq.get().add(k) };
+            rigid_richardson::initial_integrate(dt, &mut st, force[k], torque[k], inv_mass[k], inv_inertia[k]);
+            *bx.get().add(k) = st.x;
+            *bv.get().add(k) = st.v;
+            *bl.get().add(k) = st.l;
+            *bw.get().add(k) = st.omega;
+            *bq.get().add(k) = st.q;
             let a = rigid_richardson::rotation(st.q);
-            for m in b.member_start[k] as usize..b.member_start[k + 1] as usize {
-                let i = b.member[m] as usize;
-                let arm = a * b.offset[m];
-                b.arm[m] = arm;
-                let x = st.x + arm;
+            for m in member_start[k] as usize..member_start[k + 1] as usize {
+                let i = member[m] as usize;
+                let r = a * offset[m];
+                *barm.get().add(m) = r;
+                let x = st.x + r;
                 // keep the periodic image the sub-sphere is in (wrapped on its own at rebuilds)
-                p.position[i] = if periodic { p.position[i] + per.min_image(x - p.position[i]) } else { x };
-                p.velocity[i] = st.v + st.omega.cross(arm);
-                p.omega[i] = st.omega;
+                let xi = px.get().add(i);
+                *xi = if periodic { *xi + per.min_image(x - *xi) } else { x };
+                *pv.get().add(i) = st.v + st.omega.cross(r);
+                *pw.get().add(i) = st.omega;
             }
-        }
+        });
         let xb = &self.nb.x_build;
-        if self.nb.valid && xb.len() == p.position.len() {
-            p.position.iter().zip(xb).fold(0.0f64, |m, (x, y)| m.max((*x - *y).length_squared()))
+        if !(self.nb.valid && xb.len() == p.position.len()) {
+            return 0.0;
+        }
+        // an exact maximum: the same on any thread count
+        let d2 = |(x, y): (&DVec3, &DVec3)| (*x - *y).length_squared();
+        if rayon::current_num_threads() > 1 && p.position.len() >= PAR_MIN_PARTICLES {
+            p.position.par_iter().zip(xb).map(d2).reduce(|| 0.0, f64::max)
         } else {
-            0.0
+            p.position.iter().zip(xb).map(d2).fold(0.0, f64::max)
         }
     }
 
@@ -689,10 +728,29 @@ impl World {
             }
         };
         nb.blocks = Blocks::plan(&self.particles.position, 2.0 * r_typ + skin, &per);
-        nb.grid.bin(&self.particles.position, &self.particles.radius, skin, &per, &mut nb.perm);
+        let has_bodies = !self.bodies.is_empty();
+        if has_bodies {
+            let (p, b) = (&self.particles, &self.bodies);
+            let from = BodyUnits {
+                pos: &p.position,
+                radius: &p.radius,
+                body_of: &p.body,
+                centre: &b.position,
+                member_start: &b.member_start,
+                member: &b.member,
+                arm: &b.arm,
+            };
+            nb.units.gather(&from, skin, &per);
+        } else {
+            nb.grid.bin(&self.particles.position, &self.particles.radius, skin, &per, &mut nb.perm);
+        }
         nb.block_of.clear();
         nb.block_of.extend(self.particles.position.iter().map(|&x| nb.blocks.block_of(x)));
-        if self.cfg.sort_particles {
+        if self.cfg.sort_particles && has_bodies {
+            // By unit (block of its centre, then unit cell): a body's sub-spheres together.
+            nb.units.particle_order(&nb.blocks, &mut nb.perm2);
+            nb.perm.clone_from(&nb.perm2);
+        } else if self.cfg.sort_particles {
             // Final order: by block, then (level, cell) as binned — stable counting sort of the
             // grid order by block. Blocks become contiguous index ranges.
             let nbk = nb.blocks.n;
@@ -710,6 +768,8 @@ impl World {
                 nb.perm2[start[b]] = old;
                 start[b] += 1;
             }
+        }
+        if self.cfg.sort_particles {
             nb.inv.resize(n, 0);
             for (k, &p) in nb.perm2.iter().enumerate() {
                 nb.inv[p as usize] = k as u32;
@@ -738,11 +798,17 @@ impl World {
                     self.scratch[w.particle as usize / PCHUNK].hist.push(w);
                 }
             }
-            nb.grid.remap(&nb.inv);
+            if has_bodies {
+                nb.units.remap(&nb.inv);
+            } else {
+                nb.grid.remap(&nb.inv);
+            }
         } else {
             nb.inv.clear();
             nb.inv.extend(0..n as u32);
-            nb.grid.remap(&nb.inv);
+            if !has_bodies {
+                nb.grid.remap(&nb.inv);
+            }
         }
         let p = &self.particles;
         let inp = BuildInput {
@@ -753,7 +819,7 @@ impl World {
             material: &p.material,
             n_materials: self.materials.len(),
             block: &nb.block_of,
-            body: if self.bodies.is_empty() { None } else { Some(&p.body) },
+            units: has_bodies.then_some(&nb.units),
         };
         nb.list.build(&nb.grid, &inp, skin, &per, &nb.blocks);
         nb.list.attach_history(&nb.carried, n);
@@ -1155,6 +1221,26 @@ impl<T> SendPtr<T> {
 // SAFETY: used only for disjoint writes, see `PairCtx::run_group`.
 unsafe impl<T> Send for SendPtr<T> {}
 unsafe impl<T> Sync for SendPtr<T> {}
+
+/// Bodies per chunk of the parallel body passes.
+const BODY_CHUNK: usize = 256;
+/// Fewest bodies for which the body passes run in parallel.
+const PAR_MIN_BODIES: usize = 1024;
+
+/// `f(k)` for every body `k < n`, in parallel chunks when there are enough bodies and
+/// threads. Each call must touch only body k's state (then the result is the same on any
+/// thread count).
+fn for_each_body(n: usize, f: impl Fn(usize) + Sync) {
+    if rayon::current_num_threads() > 1 && n >= PAR_MIN_BODIES {
+        (0..n.div_ceil(BODY_CHUNK)).into_par_iter().for_each(|c| {
+            for k in c * BODY_CHUNK..((c + 1) * BODY_CHUNK).min(n) {
+                f(k)
+            }
+        });
+    } else {
+        (0..n).for_each(f);
+    }
+}
 
 // SAFETY: shared between the threads of one evaluation; all writes are disjoint (see run_group).
 unsafe impl Sync for PairCtx<'_> {}

@@ -1,6 +1,7 @@
 //! Neighbour search: multi-level grid ([`multilevel_grid`]) producing a Verlet half pair
 //! list with skin ([`pair_list`]), spatial sorting of particles at each rebuild, and contact
-//! history carried over rebuilds.
+//! history carried over rebuilds. With rigid bodies the grid holds units ([`units`]: a body's
+//! bounding sphere, or a free sphere) and the sub-sphere pairs come from the unit pairs.
 //!
 //! * A pair (i, j) is listed when `|x_i − x_j| < R_i + R_j + skin`; the list is rebuilt when
 //!   any particle has moved more than skin/2 since the last build (then no pair can come into
@@ -15,12 +16,14 @@
 pub mod blocks;
 pub mod multilevel_grid;
 pub mod pair_list;
+pub mod units;
 
 use glam::DVec3;
 
 pub use blocks::Blocks;
 pub use multilevel_grid::MultiLevelGrid;
 pub use pair_list::{Carried, Pair, PairConst, PairList};
+pub use units::{BodyUnits, Units};
 
 /// Periodic axes of the domain: `Some((lo, hi))` for a periodic x or y.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

@@ -194,14 +194,15 @@ impl MultiLevelGrid {
             let mut lo = [0i64; 3];
             let mut hi = [0i64; 3];
             for a in 0..3 {
-                let l = ((x[a] - e - g.origin[a]) * g.inv_h[a]).floor() as i64;
-                let h = ((x[a] + e - g.origin[a]) * g.inv_h[a]).floor() as i64;
+                let l = ((x[a] - e - g.origin[a]) * g.inv_h[a]).floor();
+                let h = ((x[a] + e - g.origin[a]) * g.inv_h[a]).floor();
                 if g.periodic[a] {
-                    lo[a] = l;
-                    hi[a] = h;
+                    // an extent beyond the box or not finite (only from corrupt input: a sane
+                    // search covers at most three cells) visits every cell once
+                    (lo[a], hi[a]) = if h - l < (g.n[a] + 2) as f64 { (l as i64, h as i64) } else { (0, g.n[a] - 1) };
                 } else {
-                    lo[a] = l.max(0);
-                    hi[a] = h.min(g.n[a] - 1);
+                    lo[a] = (l as i64).max(0);
+                    hi[a] = (h as i64).min(g.n[a] - 1);
                 }
             }
             let same = lev == lp;

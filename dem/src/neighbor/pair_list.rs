@@ -9,7 +9,7 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::{Blocks, MultiLevelGrid, Periodicity};
+use super::{Blocks, MultiLevelGrid, Periodicity, Units};
 
 /// One listed pair (12 bytes: what the per-step distance test streams).
 /// `d = x[a] − x[b] + shift[shift_code]`.
@@ -88,9 +88,9 @@ pub struct BuildInput<'a> {
     pub n_materials: usize,
     /// Block of each particle.
     pub block: &'a [u16],
-    /// Body of each particle (`None` in a world without bodies): two sub-spheres of one body
-    /// are never listed.
-    pub body: Option<&'a [u32]>,
+    /// The search units of a world with rigid bodies, binned (`None` in a world without
+    /// any): the coarse search then runs over bodies and free spheres, see [`PairList::build`].
+    pub units: Option<&'a Units>,
 }
 
 const BUILD_CHUNK: usize = 1024;
@@ -98,7 +98,39 @@ const BUILD_CHUNK: usize = 1024;
 impl PairList {
     /// Build the pairs within `R_a + R_b + skin`.
     /// Pairs are grouped by [`Blocks::group`] (stable: generation order within a group).
+    ///
+    /// Without bodies, every particle searches `grid` (binned over the particles). With
+    /// bodies, the coarse pass runs over units, each body (its bounding sphere: the largest
+    /// `|offset| + r` of its members) and each free sphere, in a grid of their own; only the
+    /// members of two units whose bounding spheres come within the skin are tested. That
+    /// misses no pair: two members within `r_i + r_j + skin` have centres within
+    /// `R_u + R_v + skin` (triangle inequality), and a body is binned once instead of once
+    /// per sub-sphere, with no same-body candidates to reject.
     pub fn build(&mut self, grid: &MultiLevelGrid, inp: &BuildInput<'_>, skin: f64, per: &Periodicity, blocks: &Blocks) {
+        if let Some(units) = inp.units {
+            self.build_units(inp, units, skin, per);
+        } else {
+            self.build_spheres(grid, inp, skin, per);
+        }
+        self.group(inp, blocks);
+    }
+
+    /// The pair of particles p and q at `d = x_p − x_q + shift[code]`, stored smaller id first.
+    #[inline]
+    fn pair(inp: &BuildInput<'_>, p: usize, q: usize, code: u8) -> (Pair, PairConst) {
+        let (a, b, code) = if inp.id[p] < inp.id[q] { (p, q, code) } else { (q, p, 8 - code) };
+        let (ra, rb) = (inp.radius[a], inp.radius[b]);
+        (
+            Pair { a: a as u32, b: b as u32, shift: code },
+            PairConst {
+                r_eff: ra * rb / (ra + rb),
+                m_eff: 1.0 / (inp.inv_mass[a] + inp.inv_mass[b]),
+                coeff: (inp.material[a] as usize * inp.n_materials + inp.material[b] as usize) as u32,
+            },
+        )
+    }
+
+    fn build_spheres(&mut self, grid: &MultiLevelGrid, inp: &BuildInput<'_>, skin: f64, per: &Periodicity) {
         let n = inp.pos.len();
         let shifts = per.shift_table();
         let nchunks = n.div_ceil(BUILD_CHUNK);
@@ -110,28 +142,60 @@ impl PairList {
                 let xp = inp.pos[p];
                 let rp = inp.radius[p];
                 grid.for_candidates(p, xp, rp, skin, |q, code| {
-                    if let Some(body) = inp.body {
-                        if body[p] == body[q] && body[p] != crate::body::NO_BODY {
-                            return;
-                        }
-                    }
                     let d = xp - inp.pos[q] + shifts[code as usize];
                     let cut = rp + inp.radius[q] + skin;
                     if d.length_squared() < cut * cut {
-                        let (a, b, code) = if inp.id[p] < inp.id[q] { (p, q, code) } else { (q, p, 8 - code) };
-                        let (ra, rb) = (inp.radius[a], inp.radius[b]);
-                        out.push((
-                            Pair { a: a as u32, b: b as u32, shift: code },
-                            PairConst {
-                                r_eff: ra * rb / (ra + rb),
-                                m_eff: 1.0 / (inp.inv_mass[a] + inp.inv_mass[b]),
-                                coeff: (inp.material[a] as usize * inp.n_materials + inp.material[b] as usize) as u32,
-                            },
-                        ));
+                        out.push(Self::pair(inp, p, q, code));
                     }
                 });
             }
         });
+    }
+
+    fn build_units(&mut self, inp: &BuildInput<'_>, u: &Units, skin: f64, per: &Periodicity) {
+        let grid = &u.grid;
+        let shifts = per.shift_table();
+        let n = u.centre.len();
+        let nchunks = n.div_ceil(BUILD_CHUNK);
+        self.chunk_out.resize_with(nchunks, Vec::new);
+        self.chunk_out.par_iter_mut().enumerate().for_each(|(ci, out)| {
+            out.clear();
+            let end = ((ci + 1) * BUILD_CHUNK).min(n);
+            for a in ci * BUILD_CHUNK..end {
+                let (xa, ra) = (u.centre[a], u.radius[a]);
+                let (sa, ea) = (u.start[a] as usize, u.start[a + 1] as usize);
+                grid.for_candidates(a, xa, ra, skin, |b, code| {
+                    // each image of unit b near a is visited once: so is each member pair image
+                    let cut = ra + u.radius[b] + skin;
+                    if (xa - u.centre[b] + shifts[code as usize]).length_squared() >= cut * cut {
+                        return;
+                    }
+                    let (gx, gy) = ((code % 3) as i8 - 1, (code / 3) as i8 - 1);
+                    for mq in u.start[b] as usize..u.start[b + 1] as usize {
+                        let q = u.member[mq] as usize;
+                        for mp in sa..ea {
+                            let p = u.member[mp] as usize;
+                            // x_p − x_q + s L is this image's separation for s = g − k_p + k_q
+                            let sx = gx - u.image[mp][0] + u.image[mq][0];
+                            let sy = gy - u.image[mp][1] + u.image[mq][1];
+                            if sx.abs() > 1 || sy.abs() > 1 {
+                                continue; // farther than a box length: never within the cut
+                            }
+                            let code = ((sx + 1) + 3 * (sy + 1)) as u8;
+                            let d = inp.pos[p] - inp.pos[q] + shifts[code as usize];
+                            let cut = inp.radius[p] + inp.radius[q] + skin;
+                            if d.length_squared() < cut * cut {
+                                out.push(Self::pair(inp, p, q, code));
+                            }
+                        }
+                    }
+                });
+            }
+        });
+    }
+
+    /// Concatenate the chunks' pairs and sort them by group (stable).
+    fn group(&mut self, inp: &BuildInput<'_>, blocks: &Blocks) {
         self.tmp.clear();
         for c in &self.chunk_out {
             self.tmp.extend_from_slice(c);

@@ -54,6 +54,78 @@ fn pair_list_finds_every_contact_at_ten_to_one() {
     assert!(brute.len() > 1000, "test too sparse: {}", brute.len());
 }
 
+/// With bodies the coarse pass runs over bounding spheres (`PairList::build`): it must still
+/// list every sub-sphere pair of two bodies, or of a body and a free sphere, closer than
+/// r_i + r_j + skin (minimum image over periodic x, y), exactly once, and none inside a body.
+/// Clumps of 2 to 5 spheres of 0.5 to 4 mm, with long arms (bounding radius up to 3x the
+/// largest member), and free spheres, dense enough for several thousand pairs.
+#[test]
+fn body_pair_list_finds_every_contact() {
+    let mut rng = Rng(7);
+    let (lx, ly) = (0.06, 0.05);
+    let mut c = cfg(1e-6, DVec3::ZERO);
+    c.periodic = Periodicity { x: Some((0.0, lx)), y: Some((0.0, ly)) };
+    c.skin = 0.4e-3;
+    let m = material(E_STUDY, NU_STUDY, RHO);
+    let mut w = World::new(c, table1(m, 0.3, 0.5, 0.0));
+    for id in 1..=700u64 {
+        let centre = DVec3::new(rng.next() * lx, rng.next() * ly, rng.next() * 0.02);
+        if id % 4 == 0 {
+            w.add_particle(ParticleInit::at_rest(id, centre, 0.5e-3 + 3.5e-3 * rng.next(), 0));
+            continue;
+        }
+        let n = 2 + (id % 4) as usize;
+        let spheres: Vec<(DVec3, f64)> = (0..n)
+            .map(|_| {
+                let r = 0.5e-3 + 3.5e-3 * rng.next();
+                let off = DVec3::new(rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5) * (4.0 * r);
+                (off, r)
+            })
+            .collect();
+        let q = DQuat::from_axis_angle(DVec3::new(rng.next(), rng.next(), 0.3).normalize(), 6.0 * rng.next());
+        w.add_body(BodyInit {
+            id,
+            position: centre,
+            velocity: DVec3::ZERO,
+            omega: DVec3::ZERO,
+            orientation: q,
+            mass: 1e-3,
+            inertia: DVec3::splat(1e-9),
+            spheres,
+            material: 0,
+        });
+    }
+    // one step places the sub-spheres (and wraps them on their own at its rebuild)
+    w.step();
+    w.rebuild();
+    let per = w.config().periodic;
+    let p = w.particles();
+    let body = p.body_indices();
+    let mut brute = std::collections::BTreeSet::new();
+    for i in 0..p.len() {
+        for j in i + 1..p.len() {
+            if body[i] == body[j] && body[i] != NO_BODY {
+                continue;
+            }
+            let d = per.min_image(p.positions()[i] - p.positions()[j]);
+            let cut = p.radii()[i] + p.radii()[j] + w.config().skin;
+            if d.length() < cut * (1.0 - 1e-12) {
+                brute.insert((i.min(j), i.max(j)));
+            }
+        }
+    }
+    let listed: Vec<(usize, usize)> = w.listed_pair_indices().iter().map(|&(a, b)| (a.min(b), a.max(b))).collect();
+    let set: std::collections::BTreeSet<(usize, usize)> = listed.iter().copied().collect();
+    assert_eq!(set.len(), listed.len(), "a pair is listed twice");
+    for &(a, b) in &set {
+        assert!(body[a] != body[b] || body[a] == NO_BODY, "pair ({a}, {b}) inside body {}", body[a]);
+    }
+    for pr in &brute {
+        assert!(set.contains(pr), "pair {pr:?} missing from the list");
+    }
+    assert!(brute.len() > 3000, "test too sparse: {}", brute.len());
+}
+
 /// Removing a particle keeps the order of the others and their contact histories; the removal is
 /// deterministic (two identical worlds give bit-identical states after removing the same ids).
 #[test]
