@@ -120,9 +120,23 @@ impl Feeder {
     /// Creates the particles due at time `t`, class by class in class order.
     /// `occupied(p, r, created)` tells whether a sphere at `p` of radius `r` would overlap a
     /// particle already there; `created` are those made earlier in this call.
-    pub fn feed(&mut self, t: f64, mut occupied: impl FnMut(DVec3, f64, &[NewParticle]) -> bool) -> Vec<NewParticle> {
+    ///
+    /// With `since = Some(t_prev)`, only a class that has a particle newly due after `t_prev`
+    /// tries (then all it owes): a class behind schedule because the box had no room waits for
+    /// a call with `None`, which the screen makes when it inserts a batch, the box having changed
+    /// by then. Retrying every step against a box that has barely moved cost the clump pilot a
+    /// tenth of its time; a scene whose box always has room feeds the same either way.
+    pub fn feed(
+        &mut self,
+        t: f64,
+        since: Option<f64>,
+        mut occupied: impl FnMut(DVec3, f64, &[NewParticle]) -> bool,
+    ) -> Vec<NewParticle> {
         let mut created = Vec::new();
         for k in 0..self.classes.len() {
+            if since.is_some_and(|t_prev| self.scheduled(k, t) == self.scheduled(k, t_prev)) {
+                continue;
+            }
             let due = self.scheduled(k, t).saturating_sub(self.fed[k]);
             for _ in 0..due {
                 let Some(position) = self.draw_position(k, |p, r| occupied(p, r, &created)) else { break };
@@ -240,7 +254,7 @@ mod tests {
         let mut ids = Vec::new();
         for step in 1..=40_000u64 {
             let t = step as f64 * dt;
-            for p in feeder.feed(t, |_, _, _| false) {
+            for p in feeder.feed(t, None, |_, _, _| false) {
                 mass[p.class as usize] += p.mass_kg;
                 ids.push(p.id);
             }
@@ -261,7 +275,7 @@ mod tests {
         let f = feed();
         let run = || {
             let mut feeder = Feeder::new(&f, 7, 100);
-            feeder.feed(0.05, |_, _, _| false)
+            feeder.feed(0.05, None, |_, _, _| false)
         };
         let a = run();
         assert_eq!(a, run());
@@ -272,7 +286,7 @@ mod tests {
         }
         let other_seed = {
             let mut feeder = Feeder::new(&f, 8, 100);
-            feeder.feed(0.05, |_, _, _| false)
+            feeder.feed(0.05, None, |_, _, _| false)
         };
         assert_ne!(a[0].position_m, other_seed[0].position_m);
     }
@@ -282,26 +296,65 @@ mod tests {
     fn a_restored_feeder_continues_the_same_stream() {
         let f = feed();
         let mut a = Feeder::new(&f, 3, 1);
-        a.feed(0.05, |_, _, _| false);
+        a.feed(0.05, None, |_, _, _| false);
         let mut e = Encoder::default();
         a.save(&mut e);
         let mut b = Feeder::new(&f, 3, 1);
         let mut d = Decoder::new(&e.bytes);
         b.restore(&mut d).unwrap();
         d.finish().unwrap();
-        let next_a = a.feed(0.1, |_, _, _| false);
+        let next_a = a.feed(0.1, None, |_, _, _| false);
         assert!(!next_a.is_empty());
-        assert_eq!(next_a, b.feed(0.1, |_, _, _| false));
+        assert_eq!(next_a, b.feed(0.1, None, |_, _, _| false));
     }
 
     #[test]
     fn a_full_box_makes_the_feeder_wait_and_report_its_lag() {
         let f = feed();
         let mut feeder = Feeder::new(&f, 1, 1);
-        assert!(feeder.feed(0.01, |_, _, _| true).is_empty());
+        assert!(feeder.feed(0.01, None, |_, _, _| true).is_empty());
         // 0.6 * 0.01 / 3.054e-4 = 19.6 -> 19 fine particles are due
         assert_eq!(feeder.lag(0.01), 19);
-        assert_eq!(feeder.feed(0.01, |_, _, _| false).len(), 19 + 1);
+        assert_eq!(feeder.feed(0.01, None, |_, _, _| false).len(), 19 + 1);
         assert_eq!(feeder.lag(0.01), 0);
+    }
+
+    /// A class the box had no room for waits for a batch call (`since = None`) unless a new
+    /// particle of it falls due. Counts by hand: the fine class (0.6 kg/s of 3.054e-4 kg) falls
+    /// due every 0.509 ms, the coarse one (0.4 kg/s of 2.443e-3 kg) every 6.11 ms.
+    #[test]
+    fn a_class_without_room_waits_for_the_next_batch() {
+        let f = feed();
+        let mut feeder = Feeder::new(&f, 1, 1);
+        let mut tries = 0;
+        // t = 0.01: 19 fine and 1 coarse due; the box is full: 40 tries for each class
+        assert!(
+            feeder
+                .feed(0.01, Some(0.0), |_, _, _| {
+                    tries += 1;
+                    true
+                })
+                .is_empty()
+        );
+        assert_eq!(tries, 2 * MAX_TRIES);
+        // 0.01 -> 0.0101: no new particle of either class (fine: 19.65 -> 19.84): no try at all
+        tries = 0;
+        assert!(
+            feeder
+                .feed(0.0101, Some(0.01), |_, _, _| {
+                    tries += 1;
+                    false
+                })
+                .is_empty()
+        );
+        assert_eq!(tries, 0);
+        // 0.0101 -> 0.0103: the 20th fine one falls due (20.24): the fine class places all 20,
+        // the coarse one (still 1 due since 0.01) waits
+        let fed = feeder.feed(0.0103, Some(0.0101), |_, _, _| false);
+        assert_eq!(fed.len(), 20);
+        assert_eq!(feeder.lag(0.0103), 1);
+        // a batch call places the coarse one
+        assert_eq!(feeder.feed(0.0103, None, |_, _, _| false).len(), 1);
+        assert_eq!(feeder.lag(0.0103), 0);
     }
 }

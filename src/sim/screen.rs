@@ -151,6 +151,7 @@ pub struct Screen {
     box_min: DVec3,
     box_max: DVec3,
     largest_radius_m: f64,
+    sphere_r_max_m: f64,
     pub balance: MassBalance,
     pub class_count: usize,
     /// The first particle that left the domain where no particle can (a guard failure).
@@ -167,6 +168,12 @@ impl Screen {
         let deck_wall = world.add_wall(deck_wall(deck, scene.vibration.as_ref()));
         let feed = scene.feed.as_ref().expect("a screen scene has a feed (resolve checks)");
         let largest_radius_m = feed.classes.iter().map(|c| c.radius_m).fold(0.0, f64::max);
+        // the largest sphere a world particle has: a class's, or a clump template's largest
+        let sphere_r_max_m = feed
+            .classes
+            .iter()
+            .flat_map(|c| c.clumps.iter().flat_map(|t| t.spheres_m.iter().map(|s| s[3])).chain([c.radius_m]))
+            .fold(0.0, f64::max);
         Screen {
             frame,
             plate,
@@ -181,9 +188,11 @@ impl Screen {
             pending_remove: Vec::new(),
             near_box: Vec::new(),
             box_cells: HashMap::new(),
-            // a new particle (radius <= largest) overlaps a world sphere (radius <= largest) only
-            // within 2 x largest; 2 mm covers what a sphere moves between refreshes (< skin <= 1 mm)
-            box_cell_m: 2.0 * largest_radius_m + 2e-3,
+            // a new particle of radius r (a clump's: its bounding radius) tests the cells within
+            // r + the largest world sphere + what a sphere moves between two indexings of the
+            // cells: every sphere it could overlap is listed there
+            box_cell_m: 2.0 * sphere_r_max_m + INDEX_MOVE_M,
+            sphere_r_max_m,
             cells_stale: false,
             membership_builds: u64::MAX,
             box_min: DVec3::from(feed.box_min_m),
@@ -216,11 +225,15 @@ impl Screen {
         self.cells_stale = false;
         let (frame, cells, cell_m, pending, g) =
             (&self.frame, &self.box_cells, self.box_cell_m, &self.pending_add, self.gravity_deck);
+        let sphere_r_max = self.sphere_r_max_m;
         let particles = world.particles();
         let (positions, radii) = (particles.positions(), particles.radii());
         let overlaps = |p: DVec3, r: f64, q: DVec3, rq: f64| (p - q).length_squared() < (r + rq) * (r + rq);
-        let created = self.feeder.feed(t, |p, r, new| {
-            near_cells(cells, cell_m, p).any(|&i| overlaps(p, r, frame.to_deck(positions[i]), radii[i]))
+        // a class behind schedule (no room in the box) retries with each batch of insertions
+        let since = (step % APPLY_EVERY != 0).then(|| t - world.config().dt);
+        let created = self.feeder.feed(t, since, |p, r, new| {
+            near_cells(cells, cell_m, p, r + sphere_r_max + INDEX_MOVE_M)
+                .any(|&i| overlaps(p, r, frame.to_deck(positions[i]), radii[i]))
                 || pending.iter().any(|(n, t0)| overlaps(p, r, free_flight(n, t - t0, g).0, n.radius_m))
                 || new.iter().any(|n| overlaps(p, r, n.position_m, n.radius_m))
         });
@@ -536,16 +549,26 @@ impl Screen {
     }
 }
 
+/// How far a sphere can move between two indexings of the feed-box cells (a neighbour rebuild
+/// or a batch of changes: under the skin, at most 1 mm), with room to spare.
+const INDEX_MOVE_M: f64 = 2e-3;
+
 fn cell_of(p: DVec3, cell_m: f64) -> [i64; 3] {
     let c = (p / cell_m).floor();
     [c.x as i64, c.y as i64, c.z as i64]
 }
 
-/// The world indices in the cell of `p` and its 26 neighbours.
-fn near_cells<'a>(cells: &'a HashMap<[i64; 3], Vec<usize>>, cell_m: f64, p: DVec3) -> impl Iterator<Item = &'a usize> {
-    let [x, y, z] = cell_of(p, cell_m);
-    (-1..=1)
-        .flat_map(move |dx| (-1..=1).flat_map(move |dy| (-1..=1).map(move |dz| [x + dx, y + dy, z + dz])))
+/// Indices in the cells that cover the cube `p ± reach`.
+fn near_cells<'a>(
+    cells: &'a HashMap<[i64; 3], Vec<usize>>,
+    cell_m: f64,
+    p: DVec3,
+    reach: f64,
+) -> impl Iterator<Item = &'a usize> {
+    let ([x0, y0, z0], [x1, y1, z1]) =
+        (cell_of(p - DVec3::splat(reach), cell_m), cell_of(p + DVec3::splat(reach), cell_m));
+    (x0..=x1)
+        .flat_map(move |x| (y0..=y1).flat_map(move |y| (z0..=z1).map(move |z| [x, y, z])))
         .filter_map(move |c| cells.get(&c))
         .flatten()
 }
@@ -554,4 +577,46 @@ fn near_cells<'a>(cells: &'a HashMap<[i64; 3], Vec<usize>>, cell_m: f64, p: DVec
 /// creation, in free flight.
 fn free_flight(n: &NewParticle, elapsed: f64, gravity: DVec3) -> (DVec3, DVec3) {
     (n.position_m + n.velocity_m_s * elapsed + 0.5 * gravity * elapsed * elapsed, n.velocity_m_s + gravity * elapsed)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// The feeder's overlap test finds every indexed sphere within `reach` of the point (per axis,
+    /// so within the cube, which holds the ball): brute force over random points, 3 cell sizes
+    /// and reaches from a tenth of a cell to 2.5 cells (a big clump's bounding radius with small
+    /// cells). A missed sphere would let the feeder place a particle into it.
+    #[test]
+    fn near_cells_cover_the_reach() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        for cell_m in [0.005, 0.0203, 0.05] {
+            let points: Vec<DVec3> = (0..2000)
+                .map(|_| {
+                    DVec3::new(rng.random_range(-0.1..0.1), rng.random_range(-0.1..0.1), rng.random_range(0.0..0.1))
+                })
+                .collect();
+            let mut cells: HashMap<[i64; 3], Vec<usize>> = HashMap::new();
+            for (i, &x) in points.iter().enumerate() {
+                cells.entry(cell_of(x, cell_m)).or_default().push(i);
+            }
+            for _ in 0..300 {
+                let p =
+                    DVec3::new(rng.random_range(-0.1..0.1), rng.random_range(-0.1..0.1), rng.random_range(0.0..0.1));
+                let reach = cell_m * rng.random_range(0.1..2.5);
+                let found: HashSet<usize> = near_cells(&cells, cell_m, p, reach).copied().collect();
+                let within = (0..points.len()).filter(|&i| (points[i] - p).abs().max_element() <= reach);
+                let mut n = 0;
+                for i in within {
+                    assert!(found.contains(&i), "point {i} at {:?} within {reach} of {p:?} not visited", points[i]);
+                    n += 1;
+                }
+                // and it visits only the covering cells: nothing farther than reach + one cell
+                assert!(found.iter().all(|&i| (points[i] - p).abs().max_element() <= reach + cell_m));
+                assert!(n <= found.len());
+            }
+        }
+    }
 }
