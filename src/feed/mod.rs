@@ -118,8 +118,9 @@ impl Feeder {
     }
 
     /// Creates the particles due at time `t`, class by class in class order.
-    /// `occupied(p, r, created)` tells whether a sphere at `p` of radius `r` would overlap a
-    /// particle already there; `created` are those made earlier in this call.
+    /// `occupied(candidate, created)` tells whether the candidate (a clump with its orientation,
+    /// drawn before its positions) would overlap a particle already there; `created` are those
+    /// made earlier in this call.
     ///
     /// With `since = Some(t_prev)`, only a class that has a particle newly due after `t_prev`
     /// tries (then all it owes): a class behind schedule because the box had no room waits for
@@ -130,7 +131,7 @@ impl Feeder {
         &mut self,
         t: f64,
         since: Option<f64>,
-        mut occupied: impl FnMut(DVec3, f64, &[NewParticle]) -> bool,
+        mut occupied: impl FnMut(&NewParticle, &[NewParticle]) -> bool,
     ) -> Vec<NewParticle> {
         let mut created = Vec::new();
         for k in 0..self.classes.len() {
@@ -139,25 +140,34 @@ impl Feeder {
             }
             let due = self.scheduled(k, t).saturating_sub(self.fed[k]);
             for _ in 0..due {
-                let Some(position) = self.draw_position(k, |p, r| occupied(p, r, &created)) else { break };
                 let orientation =
                     if self.classes[k].clump.is_some() { self.random_rotation() } else { DQuat::IDENTITY };
                 let class = &self.classes[k];
-                created.push(NewParticle {
+                let candidate = NewParticle {
                     id: self.next_id,
                     class: class.class,
                     clump: class.clump,
                     orientation,
-                    position_m: position,
+                    position_m: DVec3::ZERO,
                     velocity_m_s: self.velocity,
                     radius_m: class.radius_m,
                     mass_kg: class.mass_kg,
-                });
+                };
+                let Some(particle) = self.draw_position(k, candidate, |c| occupied(c, &created)) else { break };
+                created.push(particle);
                 self.next_id += 1;
                 self.fed[k] += 1;
             }
         }
         created
+    }
+
+    /// Scheduled and fed counts of every stream at `t` (class, template, scheduled, fed): a
+    /// stream behind schedule found no room in the box.
+    pub fn streams_at(&self, t: f64) -> Vec<(u16, Option<u16>, u64, u64)> {
+        (0..self.classes.len())
+            .map(|k| (self.classes[k].class, self.classes[k].clump, self.scheduled(k, t), self.fed[k]))
+            .collect()
     }
 
     /// The feeder's state for a checkpoint: what it has fed and where its random stream is (the
@@ -197,15 +207,22 @@ impl Feeder {
             .normalize()
     }
 
-    fn draw_position(&mut self, k: usize, mut occupied: impl FnMut(DVec3, f64) -> bool) -> Option<DVec3> {
+    /// The candidate at up to [`MAX_TRIES`] uniform positions in the box shrunk by its radius;
+    /// the first that is not occupied.
+    fn draw_position(
+        &mut self,
+        k: usize,
+        mut candidate: NewParticle,
+        mut occupied: impl FnMut(&NewParticle) -> bool,
+    ) -> Option<NewParticle> {
         let r = self.classes[k].radius_m;
         let lo = self.box_min + DVec3::splat(r);
         let hi = self.box_max - DVec3::splat(r);
         for _ in 0..MAX_TRIES {
             let u = DVec3::new(self.rng.random::<f64>(), self.rng.random::<f64>(), self.rng.random::<f64>());
-            let p = lo + (hi - lo).max(DVec3::ZERO) * u;
-            if !occupied(p, r) {
-                return Some(p);
+            candidate.position_m = lo + (hi - lo).max(DVec3::ZERO) * u;
+            if !occupied(&candidate) {
+                return Some(candidate);
             }
         }
         None
@@ -254,7 +271,7 @@ mod tests {
         let mut ids = Vec::new();
         for step in 1..=40_000u64 {
             let t = step as f64 * dt;
-            for p in feeder.feed(t, None, |_, _, _| false) {
+            for p in feeder.feed(t, None, |_, _| false) {
                 mass[p.class as usize] += p.mass_kg;
                 ids.push(p.id);
             }
@@ -275,7 +292,7 @@ mod tests {
         let f = feed();
         let run = || {
             let mut feeder = Feeder::new(&f, 7, 100);
-            feeder.feed(0.05, None, |_, _, _| false)
+            feeder.feed(0.05, None, |_, _| false)
         };
         let a = run();
         assert_eq!(a, run());
@@ -286,7 +303,7 @@ mod tests {
         }
         let other_seed = {
             let mut feeder = Feeder::new(&f, 8, 100);
-            feeder.feed(0.05, None, |_, _, _| false)
+            feeder.feed(0.05, None, |_, _| false)
         };
         assert_ne!(a[0].position_m, other_seed[0].position_m);
     }
@@ -296,26 +313,26 @@ mod tests {
     fn a_restored_feeder_continues_the_same_stream() {
         let f = feed();
         let mut a = Feeder::new(&f, 3, 1);
-        a.feed(0.05, None, |_, _, _| false);
+        a.feed(0.05, None, |_, _| false);
         let mut e = Encoder::default();
         a.save(&mut e);
         let mut b = Feeder::new(&f, 3, 1);
         let mut d = Decoder::new(&e.bytes);
         b.restore(&mut d).unwrap();
         d.finish().unwrap();
-        let next_a = a.feed(0.1, None, |_, _, _| false);
+        let next_a = a.feed(0.1, None, |_, _| false);
         assert!(!next_a.is_empty());
-        assert_eq!(next_a, b.feed(0.1, None, |_, _, _| false));
+        assert_eq!(next_a, b.feed(0.1, None, |_, _| false));
     }
 
     #[test]
     fn a_full_box_makes_the_feeder_wait_and_report_its_lag() {
         let f = feed();
         let mut feeder = Feeder::new(&f, 1, 1);
-        assert!(feeder.feed(0.01, None, |_, _, _| true).is_empty());
+        assert!(feeder.feed(0.01, None, |_, _| true).is_empty());
         // 0.6 * 0.01 / 3.054e-4 = 19.6 -> 19 fine particles are due
         assert_eq!(feeder.lag(0.01), 19);
-        assert_eq!(feeder.feed(0.01, None, |_, _, _| false).len(), 19 + 1);
+        assert_eq!(feeder.feed(0.01, None, |_, _| false).len(), 19 + 1);
         assert_eq!(feeder.lag(0.01), 0);
     }
 
@@ -330,7 +347,7 @@ mod tests {
         // t = 0.01: 19 fine and 1 coarse due; the box is full: 40 tries for each class
         assert!(
             feeder
-                .feed(0.01, Some(0.0), |_, _, _| {
+                .feed(0.01, Some(0.0), |_, _| {
                     tries += 1;
                     true
                 })
@@ -341,7 +358,7 @@ mod tests {
         tries = 0;
         assert!(
             feeder
-                .feed(0.0101, Some(0.01), |_, _, _| {
+                .feed(0.0101, Some(0.01), |_, _| {
                     tries += 1;
                     false
                 })
@@ -350,11 +367,11 @@ mod tests {
         assert_eq!(tries, 0);
         // 0.0101 -> 0.0103: the 20th fine one falls due (20.24): the fine class places all 20,
         // the coarse one (still 1 due since 0.01) waits
-        let fed = feeder.feed(0.0103, Some(0.0101), |_, _, _| false);
+        let fed = feeder.feed(0.0103, Some(0.0101), |_, _| false);
         assert_eq!(fed.len(), 20);
         assert_eq!(feeder.lag(0.0103), 1);
         // a batch call places the coarse one
-        assert_eq!(feeder.feed(0.0103, None, |_, _, _| false).len(), 1);
+        assert_eq!(feeder.feed(0.0103, None, |_, _| false).len(), 1);
         assert_eq!(feeder.lag(0.0103), 0);
     }
 }

@@ -69,8 +69,33 @@ pub struct Manifest {
     pub sphere_steps_per_s: f64,
     pub mass_balance: MassBalance,
     pub mass_balance_closes: bool,
+    /// Each feed stream at the end (a sphere class, or one template of a clump class): particles
+    /// scheduled by the mass rate and particles fed. A stream behind schedule found no room in
+    /// the feed box (the feed is then coarser or finer than the scene says).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub feed_streams: Vec<FeedStream>,
     /// Parts, rows and bytes written per table.
     pub tables: std::collections::BTreeMap<String, TableStats>,
+}
+
+/// One stream of the feed (see [`Manifest::feed_streams`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FeedStream {
+    pub size_class: u16,
+    pub size_mm: f64,
+    /// The clump template (none for spheres).
+    pub template: Option<String>,
+    pub scheduled_count: u64,
+    pub fed_count: u64,
+}
+
+impl FeedStream {
+    /// Fed short of schedule by more than one particle and 1 % (the schedule rounds down and
+    /// a particle due this step may wait for the next).
+    pub fn behind(&self) -> bool {
+        let short = self.scheduled_count.saturating_sub(self.fed_count);
+        short > 1 && short as f64 > 0.01 * self.scheduled_count as f64
+    }
 }
 
 impl Manifest {

@@ -22,6 +22,7 @@ pub struct RunOutcome {
     pub particle_steps: u64,
     pub sphere_steps: u64,
     pub mass_balance: MassBalance,
+    pub feed_streams: Vec<manifest::FeedStream>,
 }
 
 /// An open run directory with a writer per table the scene asks for.
@@ -73,6 +74,7 @@ impl RunDir {
             sphere_steps_per_s: 0.0,
             mass_balance: MassBalance::default(),
             mass_balance_closes: true,
+            feed_streams: Vec::new(),
             tables: BTreeMap::new(),
         };
         manifest.write(path)?;
@@ -233,6 +235,7 @@ impl RunDir {
         m.sphere_steps_per_s = if wall > 0.0 { outcome.sphere_steps as f64 / wall } else { 0.0 };
         m.mass_balance = outcome.mass_balance;
         m.mass_balance_closes = outcome.mass_balance.closes();
+        m.feed_streams = outcome.feed_streams;
         m.tables = tables;
         m.write(&self.path)?;
         match writer_error {

@@ -418,7 +418,15 @@ impl<'a> Runner<'a> {
             particle_steps: self.particle_steps,
             sphere_steps: self.sphere_steps,
             mass_balance: balance,
+            feed_streams: self.screen.as_ref().map(|s| s.feed_streams(steps_done as f64 * dt)).unwrap_or_default(),
         };
+        for f in outcome.feed_streams.iter().filter(|f| f.behind()) {
+            let template = f.template.as_ref().map(|t| format!(" ({t})")).unwrap_or_default();
+            eprintln!(
+                "warning: the feed box had no room for part of the {} mm class{template}: {} fed of {} scheduled",
+                f.size_mm, f.fed_count, f.scheduled_count
+            );
+        }
         let words = self.last_checkpoint_words();
         // a writer's own error (the disk is full) is the more precise cause
         let manifest = run_dir.finish(outcome).map_err(|e| Error::Run(format!("{e}; {words}")))?;

@@ -27,10 +27,10 @@ use dem::{
 use crate::checkpoint::codec::{DecodeError, Decoder, Encoder};
 use crate::deck::{Plate, PlateContact};
 use crate::feed::{Feeder, NewParticle};
-use crate::output::manifest::MassBalance;
+use crate::output::manifest::{FeedStream, MassBalance};
 use crate::output::rows::{Event, EventKind, LostReason};
 use crate::scene::Scene;
-use crate::scene::model::{Deck, Vibration};
+use crate::scene::model::{ClassClump, Deck, Vibration};
 
 /// Steps between batches of particle insertions and removals.
 pub const APPLY_EVERY: u64 = 25;
@@ -157,7 +157,8 @@ pub struct Screen {
     /// The first particle that left the domain where no particle can (a guard failure).
     escaped: Option<String>,
     /// Per class, its clump templates (empty for spheres).
-    clumps: Vec<Vec<crate::scene::model::ClassClump>>,
+    clumps: Vec<Vec<ClassClump>>,
+    class_sizes_mm: Vec<f64>,
 }
 
 impl Screen {
@@ -202,7 +203,23 @@ impl Screen {
             class_count: feed.classes.len(),
             escaped: None,
             clumps: feed.classes.iter().map(|c| c.clumps.clone()).collect(),
+            class_sizes_mm: feed.classes.iter().map(|c| c.size_m * 1e3).collect(),
         }
+    }
+
+    /// Scheduled and fed counts of every feed stream at `t`.
+    pub fn feed_streams(&self, t: f64) -> Vec<FeedStream> {
+        self.feeder
+            .streams_at(t)
+            .into_iter()
+            .map(|(class, clump, scheduled_count, fed_count)| FeedStream {
+                size_class: class,
+                size_mm: self.class_sizes_mm[class as usize],
+                template: clump.map(|k| self.clumps[class as usize][k as usize].template.clone()),
+                scheduled_count,
+                fed_count,
+            })
+            .collect()
     }
 
     pub fn frame(&self) -> &DeckFrame {
@@ -231,11 +248,20 @@ impl Screen {
         let overlaps = |p: DVec3, r: f64, q: DVec3, rq: f64| (p - q).length_squared() < (r + rq) * (r + rq);
         // a class behind schedule (no room in the box) retries with each batch of insertions
         let since = (step % APPLY_EVERY != 0).then(|| t - world.config().dt);
-        let created = self.feeder.feed(t, since, |p, r, new| {
-            near_cells(cells, cell_m, p, r + sphere_r_max + INDEX_MOVE_M)
-                .any(|&i| overlaps(p, r, frame.to_deck(positions[i]), radii[i]))
-                || pending.iter().any(|(n, t0)| overlaps(p, r, free_flight(n, t - t0, g).0, n.radius_m))
-                || new.iter().any(|n| overlaps(p, r, n.position_m, n.radius_m))
+        let clumps = &self.clumps;
+        // a clump is tested by its spheres (its bounding sphere only as a quick reject between
+        // two new particles): a big flat clump fits where its bounding sphere would not
+        let created = self.feeder.feed(t, since, |c, new| {
+            let touches = |at: DVec3, n: &NewParticle| {
+                overlaps(c.position_m, c.radius_m, at, n.radius_m)
+                    && shape_spheres(clumps, frame, c, c.position_m)
+                        .any(|(p, r)| shape_spheres(clumps, frame, n, at).any(|(q, rq)| overlaps(p, r, q, rq)))
+            };
+            shape_spheres(clumps, frame, c, c.position_m).any(|(p, r)| {
+                near_cells(cells, cell_m, p, r + sphere_r_max + INDEX_MOVE_M)
+                    .any(|&i| overlaps(p, r, frame.to_deck(positions[i]), radii[i]))
+            }) || pending.iter().any(|(n, t0)| touches(free_flight(n, t - t0, g).0, n))
+                || new.iter().any(|n| touches(n.position_m, n))
         });
         for n in created {
             events.push(Event {
@@ -571,6 +597,24 @@ fn near_cells<'a>(
         .flat_map(move |x| (y0..=y1).flat_map(move |y| (z0..=z1).map(move |z| [x, y, z])))
         .filter_map(move |c| cells.get(&c))
         .flatten()
+}
+
+/// The spheres (deck-frame centre, radius) of a new particle whose centre is at `at`: itself,
+/// or a clump's spheres at its orientation.
+fn shape_spheres<'a>(
+    clumps: &'a [Vec<ClassClump>],
+    frame: &'a DeckFrame,
+    n: &'a NewParticle,
+    at: DVec3,
+) -> impl Iterator<Item = (DVec3, f64)> + 'a {
+    let spheres: &[[f64; 4]] = match n.clump {
+        Some(t) => &clumps[n.class as usize][t as usize].spheres_m,
+        None => &[],
+    };
+    let single = n.clump.is_none().then_some((at, n.radius_m));
+    single
+        .into_iter()
+        .chain(spheres.iter().map(move |s| (at + frame.to_deck(n.orientation * DVec3::new(s[0], s[1], s[2])), s[3])))
 }
 
 /// Position and velocity (deck frame) of a created particle `elapsed` seconds after its

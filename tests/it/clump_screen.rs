@@ -84,6 +84,12 @@ fn a_clump_screen_run_accounts_for_every_clump_once() {
     let m: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(one.join("manifest.json")).unwrap()).unwrap();
     assert_eq!(m["mass_balance_closes"], true);
+    // every stream on schedule: the schedule rounds down, a due particle may wait one step
+    for f in m["feed_streams"].as_array().expect("feed streams in the manifest") {
+        let (scheduled, fed) = (f["scheduled_count"].as_u64().unwrap(), f["fed_count"].as_u64().unwrap());
+        assert!(fed <= scheduled && fed + 1 >= scheduled, "stream behind schedule: {f}");
+    }
+    assert_eq!(m["feed_streams"].as_array().unwrap().len(), 3, "two templates and one sphere class");
     assert!(m["sphere_steps"].as_u64().unwrap() > m["particle_steps"].as_u64().unwrap(), "clumps have several spheres");
     let feeds = duckdb_rows(
         &one,
@@ -111,6 +117,39 @@ fn a_clump_screen_run_accounts_for_every_clump_once() {
         let (a, b) = (rows_bitwise(&read_all(&one.join(table))), rows_bitwise(&read_all(&two.join(table))));
         assert_eq!(a, b, "{table} differ between 1 and 2 threads");
     }
+}
+
+/// A feed box too small for the rate (a 35 mm cube at 20 t/h: about one 20 mm clump at a time)
+/// falls behind schedule: the run still completes, the manifest shows the streams behind and
+/// stderr warns, naming the class and template.
+#[test]
+fn a_feed_box_without_room_warns_and_reports_the_shortfall() {
+    let dir = scratch("clump-crowded");
+    let text = std::fs::read_to_string(repo().join("tests/scenes/good/clump-screen.yaml"))
+        .unwrap()
+        .replace("../../../scenes/", &format!("{}/scenes/", repo().display()))
+        .replace("duration_s: 0.5", "duration_s: 0.2")
+        .replace("mass_rate_t_h: 1", "mass_rate_t_h: 20")
+        .replace("x_mm: [10, 60]", "x_mm: [10, 45]")
+        .replace("y_mm: [10, 140]", "y_mm: [10, 45]")
+        .replace("z_mm: [20, 80]", "z_mm: [20, 55]");
+    let scene = dir.join("crowded.yaml");
+    std::fs::write(&scene, text).unwrap();
+    let run = dir.join("run");
+    let out = screenflow(&["simulate", scene.to_str().unwrap(), "--out", run.to_str().unwrap(), "--quiet"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("manifest.json")).unwrap()).unwrap();
+    let streams = m["feed_streams"].as_array().unwrap();
+    let flat = streams.iter().find(|f| f["template"] == "rock-flat").expect("the flat template's stream");
+    let (scheduled, fed) = (flat["scheduled_count"].as_u64().unwrap(), flat["fed_count"].as_u64().unwrap());
+    // 20 t/h x 40 % x 50 % over 0.2 s = 0.222 kg of 20 mm flat clumps (about 20 g each): ~11
+    assert!(scheduled >= 8 && fed * 2 < scheduled, "the flat clumps must fall behind: {flat}");
+    let err = stderr(&out);
+    assert!(
+        err.contains("warning: the feed box had no room for part of the 20 mm class (rock-flat)"),
+        "no warning on stderr: {err}"
+    );
 }
 
 /// A clump run killed inside a checkpoint write and resumed gives the uninterrupted run's events

@@ -55,6 +55,7 @@ fn a_screen_run_writes_events_diagnostics_and_the_contract_manifest() {
         particle_steps: 4000,
         sphere_steps: 4000,
         mass_balance: balance,
+        feed_streams: Vec::new(),
     };
     let manifest = run.finish(outcome).unwrap();
     assert_eq!(manifest.tables["events"].rows, 10);
@@ -133,6 +134,7 @@ fn states_carry_only_the_columns_the_scene_asks_for() {
         particle_steps: 3,
         sphere_steps: 3,
         mass_balance: MassBalance::default(),
+        feed_streams: Vec::new(),
     };
     run.finish(outcome).unwrap();
     let part = &parts(&dir.join("states"))[0];

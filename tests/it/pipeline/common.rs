@@ -231,6 +231,7 @@ impl RunBuilder {
             sphere_steps_per_s: 1000.0,
             mass_balance: balance,
             mass_balance_closes: true,
+            feed_streams: Vec::new(),
             tables: Default::default(),
         };
         manifest.write(dir).unwrap();
