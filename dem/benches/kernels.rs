@@ -2,7 +2,7 @@
 //! neighbour rebuild. `cargo bench --bench kernels` (in dem/).
 
 use dem::contact::lanes::{Real, V3};
-use dem::contact::{pair_contact, Coeffs, PairCoeffs, ROLL_NONE};
+use dem::contact::{Coeffs, PairCoeffs, ROLL_NONE, pair_contact};
 use dem::*;
 
 fn main() {
@@ -59,7 +59,9 @@ fn pair_kernel_scalar(b: divan::Bencher) {
         for ct in &cs {
             let mut sh = ct.shear;
             let mut ro = V3::zero();
-            let f = pair_contact::<f64, true, ROLL_NONE, false>(&c, ct.en, ct.delta, 2.35e-3, 2.35e-3, 1.175e-3, 7e-5, ct.vr, ct.wa, ct.wb, 5e-6, &mut sh, &mut ro);
+            let f = pair_contact::<f64, true, ROLL_NONE, false>(
+                &c, ct.en, ct.delta, 2.35e-3, 2.35e-3, 1.175e-3, 7e-5, ct.vr, ct.wa, ct.wb, 5e-6, &mut sh, &mut ro,
+            );
             acc = acc + f.force + f.torque_i;
         }
         divan::black_box(acc)
@@ -71,7 +73,15 @@ fn pair_kernel_scalar(b: divan::Bencher) {
 fn four_lanes(cs: &[Contact], c: &PairCoeffs) -> [f64; 4] {
     use dem::contact::lanes::F64x4;
     let s = F64x4::splat;
-    let cf = Coeffs { y43: s(c.y43), y2: s(c.y2), g8: s(c.g8), damp: s(c.damp), gt_over_gn: s(c.gt_over_gn), mu: s(c.mu), mu_r: s(c.mu_r) };
+    let cf = Coeffs {
+        y43: s(c.y43),
+        y2: s(c.y2),
+        g8: s(c.g8),
+        damp: s(c.damp),
+        gt_over_gn: s(c.gt_over_gn),
+        mu: s(c.mu),
+        mu_r: s(c.mu_r),
+    };
     let mut acc = V3::<F64x4>::zero();
     for q in cs.chunks_exact(4) {
         macro_rules! g {
@@ -86,7 +96,21 @@ fn four_lanes(cs: &[Contact], c: &PairCoeffs) -> [f64; 4] {
         let mut sh = g!(shear);
         let mut ro = V3::zero();
         let delta = F64x4::from_array([q[0].delta, q[1].delta, q[2].delta, q[3].delta]);
-        let f = pair_contact::<F64x4, true, ROLL_NONE, false>(&cf, g!(en), delta, s(2.35e-3), s(2.35e-3), s(1.175e-3), s(7e-5), g!(vr), g!(wa), g!(wb), s(5e-6), &mut sh, &mut ro);
+        let f = pair_contact::<F64x4, true, ROLL_NONE, false>(
+            &cf,
+            g!(en),
+            delta,
+            s(2.35e-3),
+            s(2.35e-3),
+            s(1.175e-3),
+            s(7e-5),
+            g!(vr),
+            g!(wa),
+            g!(wb),
+            s(5e-6),
+            &mut sh,
+            &mut ro,
+        );
         acc = acc + f.force + f.torque_i;
     }
     acc.x.to_array()
@@ -101,11 +125,17 @@ fn pair_kernel_avx2(b: divan::Bencher) {
     }
     let cs = contacts(1024);
     let c = study_coeffs();
-    b.counter(divan::counter::ItemsCount::new(cs.len())).bench_local(|| unsafe { divan::black_box(four_lanes(&cs, &c)) });
+    b.counter(divan::counter::ItemsCount::new(cs.len()))
+        .bench_local(|| unsafe { divan::black_box(four_lanes(&cs, &c)) });
 }
 
 /// A settled-like dense bed: jittered lattice of spheres, radii 1.4–4.7 mm (and some 13 mm).
 fn bed(n_side: usize, layers: usize) -> World {
+    bed_with_skin(n_side, layers, 1e-3)
+}
+
+/// [`bed`] with another Verlet skin.
+fn bed_with_skin(n_side: usize, layers: usize, skin: f64) -> World {
     let mut s = 99u64;
     let h = 9.6e-3;
     let l = n_side as f64 * h;
@@ -114,6 +144,7 @@ fn bed(n_side: usize, layers: usize) -> World {
     t.set_interaction(0, 0, Interaction { restitution: 0.3, friction: 0.5, rolling_friction: 0.0 });
     let mut c = WorldConfig::new(5e-6);
     c.periodic = Periodicity { x: Some((0.0, l)), y: Some((0.0, l)) };
+    c.skin = skin;
     let mut w = World::new(c, t);
     let mut id = 0;
     for k in 0..layers {
@@ -142,6 +173,69 @@ fn neighbor_rebuild_20k(b: divan::Bencher) {
 #[divan::bench(sample_count = 20)]
 fn step_2k(b: divan::Bencher) {
     let mut w = bed(16, 8);
+    w.add_wall(Wall::new(WallShape::Plane(Plane::floor(0.0)), 0).with_motion(Motion::wiggle(DVec3::Z, 0.004, 25.0)));
+    w.run(10);
+    b.counter(divan::counter::ItemsCount::new(w.particles().len())).bench_local(|| w.step());
+}
+
+/// A bed of rigid clumps (7 spheres each: a core and six lobes, radii 1.0–3.3 mm), on the same
+/// lattice as [`bed`] and in the same box, with random orientations.
+fn clump_bed(n_side: usize, layers: usize) -> World {
+    let mut s = 77u64;
+    let h = 9.6e-3;
+    let l = n_side as f64 * h;
+    let m = Material { youngs_modulus: 5e7, poisson_ratio: 0.45, density: 2700.0 };
+    let mut t = MaterialTable::new(vec![m]);
+    t.set_interaction(0, 0, Interaction { restitution: 0.3, friction: 0.5, rolling_friction: 0.0 });
+    let mut c = WorldConfig::new(5e-6);
+    c.periodic = Periodicity { x: Some((0.0, l)), y: Some((0.0, l)) };
+    c.skin = 0.49e-3;
+    let mut w = World::new(c, t);
+    let mut id = 0;
+    for k in 0..layers {
+        for j in 0..n_side {
+            for i in 0..n_side {
+                id += 1;
+                let r = 1.4e-3 + 1.9e-3 * rng(&mut s);
+                let lobes = [DVec3::X, DVec3::NEG_X, DVec3::Y, DVec3::NEG_Y, DVec3::Z, DVec3::NEG_Z];
+                let mut spheres = vec![(DVec3::ZERO, r)];
+                spheres.extend(lobes.iter().map(|&d| (d * (0.6 * r), 0.7 * r)));
+                let mass = 2700.0 * 4.0 / 3.0 * std::f64::consts::PI * (1.3 * r).powi(3);
+                let axis = DVec3::new(rng(&mut s) - 0.5, rng(&mut s) - 0.5, rng(&mut s) - 0.5).normalize();
+                w.add_body(BodyInit {
+                    id,
+                    position: DVec3::new((i as f64 + 0.5) * h, (j as f64 + 0.5) * h, (k as f64 + 0.5) * h),
+                    velocity: DVec3::ZERO,
+                    omega: DVec3::ZERO,
+                    orientation: DQuat::from_axis_angle(axis, 6.0 * rng(&mut s)),
+                    mass,
+                    inertia: DVec3::splat(0.4 * mass * (1.3 * r).powi(2)),
+                    spheres,
+                    material: 0,
+                });
+            }
+        }
+    }
+    w
+}
+
+/// One full step of 700 clumps (4,900 spheres) on a vibrating floor: the cost of clumps per
+/// sphere-step against [`step_sphere_bed_4900`] (counters: spheres).
+#[divan::bench(sample_count = 20)]
+fn step_clump_bed_4900_spheres(b: divan::Bencher) {
+    let mut w = clump_bed(10, 7);
+    w.add_wall(Wall::new(WallShape::Plane(Plane::floor(0.0)), 0).with_motion(Motion::wiggle(DVec3::Z, 0.004, 25.0)));
+    w.run(10);
+    b.counter(divan::counter::ItemsCount::new(w.particles().len())).bench_local(|| w.step());
+}
+
+/// One full step of 4,900 free spheres (the bed of [`bed`], 10 x 10 x 49 lattice sites) on the
+/// same floor. Skins as screenflow chooses them (half the smallest radius, at most 1 mm): 0.7 mm
+/// here, 0.49 mm for the clumps. Both beds start apart on their lattices: few contacts, so
+/// these two measure the per-step bookkeeping (integration, lists, walls, the body passes).
+#[divan::bench(sample_count = 20)]
+fn step_sphere_bed_4900(b: divan::Bencher) {
+    let mut w = bed_with_skin(10, 49, 0.7e-3);
     w.add_wall(Wall::new(WallShape::Plane(Plane::floor(0.0)), 0).with_motion(Motion::wiggle(DVec3::Z, 0.004, 25.0)));
     w.run(10);
     b.counter(divan::counter::ItemsCount::new(w.particles().len())).bench_local(|| w.step());
