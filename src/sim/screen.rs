@@ -169,12 +169,7 @@ impl Screen {
         let deck_wall = world.add_wall(deck_wall(deck, scene.vibration.as_ref()));
         let feed = scene.feed.as_ref().expect("a screen scene has a feed (resolve checks)");
         let largest_radius_m = feed.classes.iter().map(|c| c.radius_m).fold(0.0, f64::max);
-        // the largest sphere a world particle has: a class's, or a clump template's largest
-        let sphere_r_max_m = feed
-            .classes
-            .iter()
-            .flat_map(|c| c.clumps.iter().flat_map(|t| t.spheres_m.iter().map(|s| s[3])).chain([c.radius_m]))
-            .fold(0.0, f64::max);
+        let sphere_r_max_m = largest_world_sphere_m(feed);
         Screen {
             frame,
             plate,
@@ -247,7 +242,9 @@ impl Screen {
         let (positions, radii) = (particles.positions(), particles.radii());
         let overlaps = |p: DVec3, r: f64, q: DVec3, rq: f64| (p - q).length_squared() < (r + rq) * (r + rq);
         // a class behind schedule (no room in the box) retries with each batch of insertions
-        let since = (step % APPLY_EVERY != 0).then(|| t - world.config().dt);
+        // (the previous step's time as the run computes it, step times dt: not t - dt, which
+        // can differ from it in the last bit)
+        let since = (step % APPLY_EVERY != 0 && step > 0).then(|| (step - 1) as f64 * world.config().dt);
         let clumps = &self.clumps;
         // a clump is tested by its spheres (its bounding sphere only as a quick reject between
         // two new particles): a big flat clump fits where its bounding sphere would not
@@ -584,6 +581,16 @@ fn cell_of(p: DVec3, cell_m: f64) -> [i64; 3] {
     [c.x as i64, c.y as i64, c.z as i64]
 }
 
+/// The largest sphere a fed particle brings into the world: a sphere class's radius, or a
+/// clump template's largest sphere (not a clump class's `radius_m`, its bounding radius).
+fn largest_world_sphere_m(feed: &crate::scene::model::Feed) -> f64 {
+    let radii = feed.classes.iter().flat_map(|c| {
+        let sphere = c.clumps.is_empty().then_some(c.radius_m);
+        sphere.into_iter().chain(c.clumps.iter().flat_map(|t| t.spheres_m.iter().map(|s| s[3])))
+    });
+    radii.fold(0.0, f64::max)
+}
+
 /// Indices in the cells that cover the cube `p ± reach`.
 fn near_cells<'a>(
     cells: &'a HashMap<[i64; 3], Vec<usize>>,
@@ -628,6 +635,22 @@ mod tests {
     use super::*;
     use rand::{RngExt, SeedableRng};
     use rand_chacha::ChaCha8Rng;
+
+    /// The largest world sphere of the bundled clump pilot: the blocky template's core (radius
+    /// 0.425 of its units, and its sieve size is that sphere's diameter, 0.85), scaled to the
+    /// 26.6 mm class: 13.3 mm; not the class's `radius_m`, the flat clump's bounding radius
+    /// (21.97 mm in `check`). The sphere pilot's: its largest class radius, 13.3 mm.
+    #[test]
+    fn largest_world_sphere_of_the_pilots() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let clumps = crate::scene::load(&root.join("scenes/pilot-90cm-clumps.yaml")).unwrap();
+        let feed = clumps.feed.as_ref().unwrap();
+        assert!(feed.classes[0].radius_m > 21.9e-3, "the class radius of a clump class is its bounding radius");
+        let r = largest_world_sphere_m(feed);
+        assert!((r - 13.3e-3).abs() < 1e-12, "{r}");
+        let spheres = crate::scene::load(&root.join("scenes/pilot-90cm.yaml")).unwrap();
+        assert!((largest_world_sphere_m(spheres.feed.as_ref().unwrap()) - 13.3e-3).abs() < 1e-12);
+    }
 
     /// The feeder's overlap test finds every indexed sphere within `reach` of the point (per axis,
     /// so within the cube, which holds the ball): brute force over random points, 3 cell sizes
