@@ -129,6 +129,25 @@ fn pair_kernel_avx2(b: divan::Bencher) {
         .bench_local(|| unsafe { divan::black_box(four_lanes(&cs, &c)) });
 }
 
+/// An empty world of the study's rock (5e7 Pa, e 0.3, mu 0.5), periodic over an l x l square,
+/// dt 5 us.
+fn empty_bed(l: f64, skin: f64) -> World {
+    let m = Material { youngs_modulus: 5e7, poisson_ratio: 0.45, density: 2700.0 };
+    let mut t = MaterialTable::new(vec![m]);
+    t.set_interaction(0, 0, Interaction { restitution: 0.3, friction: 0.5, rolling_friction: 0.0 });
+    let mut c = WorldConfig::new(5e-6);
+    c.periodic = Periodicity { x: Some((0.0, l)), y: Some((0.0, l)) };
+    c.skin = skin;
+    World::new(c, t)
+}
+
+/// Time single steps of `w` on a floor vibrating 4 mm at 25 Hz, after 10 steps (counter: spheres).
+fn bench_steps_on_floor(b: divan::Bencher, mut w: World) {
+    w.add_wall(Wall::new(WallShape::Plane(Plane::floor(0.0)), 0).with_motion(Motion::wiggle(DVec3::Z, 0.004, 25.0)));
+    w.run(10);
+    b.counter(divan::counter::ItemsCount::new(w.particles().len())).bench_local(|| w.step());
+}
+
 /// A settled-like dense bed: jittered lattice of spheres, radii 1.4–4.7 mm (and some 13 mm).
 fn bed(n_side: usize, layers: usize) -> World {
     bed_with_skin(n_side, layers, 1e-3)
@@ -138,14 +157,7 @@ fn bed(n_side: usize, layers: usize) -> World {
 fn bed_with_skin(n_side: usize, layers: usize, skin: f64) -> World {
     let mut s = 99u64;
     let h = 9.6e-3;
-    let l = n_side as f64 * h;
-    let m = Material { youngs_modulus: 5e7, poisson_ratio: 0.45, density: 2700.0 };
-    let mut t = MaterialTable::new(vec![m]);
-    t.set_interaction(0, 0, Interaction { restitution: 0.3, friction: 0.5, rolling_friction: 0.0 });
-    let mut c = WorldConfig::new(5e-6);
-    c.periodic = Periodicity { x: Some((0.0, l)), y: Some((0.0, l)) };
-    c.skin = skin;
-    let mut w = World::new(c, t);
+    let mut w = empty_bed(n_side as f64 * h, skin);
     let mut id = 0;
     for k in 0..layers {
         for j in 0..n_side {
@@ -172,10 +184,7 @@ fn neighbor_rebuild_20k(b: divan::Bencher) {
 /// One full step of a 2,000-sphere bed (pairs, walls, integration; no rebuild in most steps).
 #[divan::bench(sample_count = 20)]
 fn step_2k(b: divan::Bencher) {
-    let mut w = bed(16, 8);
-    w.add_wall(Wall::new(WallShape::Plane(Plane::floor(0.0)), 0).with_motion(Motion::wiggle(DVec3::Z, 0.004, 25.0)));
-    w.run(10);
-    b.counter(divan::counter::ItemsCount::new(w.particles().len())).bench_local(|| w.step());
+    bench_steps_on_floor(b, bed(16, 8));
 }
 
 /// A bed of rigid clumps (7 spheres each: a core and six lobes, radii 1.0–3.3 mm), on the same
@@ -183,14 +192,7 @@ fn step_2k(b: divan::Bencher) {
 fn clump_bed(n_side: usize, layers: usize) -> World {
     let mut s = 77u64;
     let h = 9.6e-3;
-    let l = n_side as f64 * h;
-    let m = Material { youngs_modulus: 5e7, poisson_ratio: 0.45, density: 2700.0 };
-    let mut t = MaterialTable::new(vec![m]);
-    t.set_interaction(0, 0, Interaction { restitution: 0.3, friction: 0.5, rolling_friction: 0.0 });
-    let mut c = WorldConfig::new(5e-6);
-    c.periodic = Periodicity { x: Some((0.0, l)), y: Some((0.0, l)) };
-    c.skin = 0.49e-3;
-    let mut w = World::new(c, t);
+    let mut w = empty_bed(n_side as f64 * h, 0.49e-3);
     let mut id = 0;
     for k in 0..layers {
         for j in 0..n_side {
@@ -223,10 +225,7 @@ fn clump_bed(n_side: usize, layers: usize) -> World {
 /// sphere-step against [`step_sphere_bed_4900`] (counters: spheres).
 #[divan::bench(sample_count = 20)]
 fn step_clump_bed_4900_spheres(b: divan::Bencher) {
-    let mut w = clump_bed(10, 7);
-    w.add_wall(Wall::new(WallShape::Plane(Plane::floor(0.0)), 0).with_motion(Motion::wiggle(DVec3::Z, 0.004, 25.0)));
-    w.run(10);
-    b.counter(divan::counter::ItemsCount::new(w.particles().len())).bench_local(|| w.step());
+    bench_steps_on_floor(b, clump_bed(10, 7));
 }
 
 /// One full step of 4,900 free spheres (the bed of [`bed`], 10 x 10 x 49 lattice sites) on the
@@ -235,8 +234,5 @@ fn step_clump_bed_4900_spheres(b: divan::Bencher) {
 /// these two measure the per-step bookkeeping (integration, lists, walls, the body passes).
 #[divan::bench(sample_count = 20)]
 fn step_sphere_bed_4900(b: divan::Bencher) {
-    let mut w = bed_with_skin(10, 49, 0.7e-3);
-    w.add_wall(Wall::new(WallShape::Plane(Plane::floor(0.0)), 0).with_motion(Motion::wiggle(DVec3::Z, 0.004, 25.0)));
-    w.run(10);
-    b.counter(divan::counter::ItemsCount::new(w.particles().len())).bench_local(|| w.step());
+    bench_steps_on_floor(b, bed_with_skin(10, 49, 0.7e-3));
 }
