@@ -12,6 +12,9 @@ pub struct Progress {
     mode: Mode,
     total_steps: u64,
     dt_s: f64,
+    /// Where this process took the run up (a resumed run's checkpoint; 0 otherwise): rate and
+    /// eta count only the steps done since, in the wall time since.
+    start: Snapshot,
     started: Instant,
     last_log: Instant,
 }
@@ -30,12 +33,18 @@ pub struct Snapshot {
     pub particle_steps: u64,
 }
 
+impl Snapshot {
+    /// A run that has not stepped yet.
+    pub const START: Snapshot = Snapshot { step: 0, particles_alive: 0, particle_steps: 0 };
+}
+
 impl Progress {
-    pub fn new(total_steps: u64, dt_s: f64, quiet: bool) -> Self {
+    pub fn new(total_steps: u64, dt_s: f64, start: Snapshot, quiet: bool) -> Self {
         let mode = if quiet {
             Mode::Quiet
         } else if std::io::stderr().is_terminal() {
-            let bar = ProgressBar::new(total_steps);
+            let bar = ProgressBar::new(total_steps).with_position(start.step);
+            bar.reset_eta();
             bar.set_style(
                 ProgressStyle::with_template("{bar:30} {msg} eta {eta}")
                     .unwrap_or_else(|_| ProgressStyle::default_bar()),
@@ -45,7 +54,7 @@ impl Progress {
             Mode::Log
         };
         let now = Instant::now();
-        Progress { mode, total_steps, dt_s, started: now, last_log: now }
+        Progress { mode, total_steps, dt_s, start, started: now, last_log: now }
     }
 
     pub fn update(&mut self, s: Snapshot) {
@@ -75,12 +84,14 @@ impl Progress {
     /// `t = 1.250 / 30.000 s, 41,873 alive, 2.41e7 particle-steps/s[, eta 4m12s]`.
     fn line(&self, s: Snapshot, with_eta: bool) -> String {
         let wall = self.started.elapsed().as_secs_f64();
-        format_line(s, self.total_steps, self.dt_s, wall, with_eta)
+        format_line(s, self.start, self.total_steps, self.dt_s, wall, with_eta)
     }
 }
 
-pub fn format_line(s: Snapshot, total_steps: u64, dt_s: f64, wall_s: f64, with_eta: bool) -> String {
-    let rate = if wall_s > 0.0 { s.particle_steps as f64 / wall_s } else { 0.0 };
+/// The line for snapshot `s` of a process that took the run up at `start` `wall_s` ago.
+pub fn format_line(s: Snapshot, start: Snapshot, total_steps: u64, dt_s: f64, wall_s: f64, with_eta: bool) -> String {
+    let done = s.particle_steps.saturating_sub(start.particle_steps);
+    let rate = if wall_s > 0.0 { done as f64 / wall_s } else { 0.0 };
     let mut line = format!(
         "t = {:.3} / {:.3} s, {} alive, {:.2e} particle-steps/s",
         s.step as f64 * dt_s,
@@ -88,8 +99,9 @@ pub fn format_line(s: Snapshot, total_steps: u64, dt_s: f64, wall_s: f64, with_e
         s.particles_alive,
         rate
     );
-    if with_eta && s.step > 0 {
-        let remaining = wall_s * (total_steps.saturating_sub(s.step)) as f64 / s.step as f64;
+    let steps_done = s.step.saturating_sub(start.step);
+    if with_eta && steps_done > 0 {
+        let remaining = wall_s * (total_steps.saturating_sub(s.step)) as f64 / steps_done as f64;
         line.push_str(&format!(", eta {}", format_duration(remaining)));
     }
     line
@@ -112,8 +124,19 @@ mod tests {
     fn log_line_has_time_alive_rate_and_eta() {
         // halfway after 10 s of wall time: 10 s remain; 1e6 particle-steps in 10 s = 1e5/s
         let s = Snapshot { step: 500, particles_alive: 42, particle_steps: 1_000_000 };
-        let line = format_line(s, 1000, 1e-3, 10.0, true);
+        let line = format_line(s, Snapshot::START, 1000, 1e-3, 10.0, true);
         assert_eq!(line, "t = 0.500 / 1.000 s, 42 alive, 1.00e5 particle-steps/s, eta 10s");
         assert_eq!(format_duration(3725.0), "1h02m");
+    }
+
+    #[test]
+    fn a_resumed_run_counts_only_its_own_steps() {
+        // resumed at step 400 (8e5 particle-steps done before); 100 steps and 2e5 particle-steps
+        // in 10 s: 2e4/s, and the 500 steps left take 50 s (not the 10 s that 500 steps in 10 s
+        // would give, nor a rate of 1e5/s counting the steps before the resume)
+        let start = Snapshot { step: 400, particles_alive: 40, particle_steps: 800_000 };
+        let s = Snapshot { step: 500, particles_alive: 42, particle_steps: 1_000_000 };
+        let line = format_line(s, start, 1000, 1e-3, 10.0, true);
+        assert_eq!(line, "t = 0.500 / 1.000 s, 42 alive, 2.00e4 particle-steps/s, eta 50s");
     }
 }

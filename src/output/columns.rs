@@ -196,7 +196,12 @@ pub fn diagnostics() -> Vec<Column> {
         col("kinetic_energy_j", Kind::F64, "J", "translational plus rotational kinetic energy of all particles"),
         col("max_overlap_fraction", Kind::F64, "1", "largest contact overlap divided by the smaller radius"),
         col("contacts", Kind::U64, "", "contacts (particle-particle and particle-wall) at the end of the interval"),
-        col("wall_time_s", Kind::F64, "s", "wall-clock time since the run started"),
+        col(
+            "wall_time_s",
+            Kind::F64,
+            "s",
+            "wall-clock time of the run so far (a resumed run continues its checkpoint's count)",
+        ),
         col("particle_steps_per_s", Kind::F64, "1/s", "particle-steps per wall-clock second over the interval"),
     ]
 }

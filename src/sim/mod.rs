@@ -295,9 +295,10 @@ impl<'a> Runner<'a> {
         let diagnostics_every = scene.outputs.diagnostics.as_ref().map(|d| steps_per(d.interval_s));
         let states_every = scene.outputs.states.as_ref().map(|s| steps_per(s.interval_s));
         let checkpoint_every = scene.outputs.checkpoint.as_ref().map(|c| steps_per(c.interval_s));
-        let mut progress = Progress::new(scene.steps, dt, self.quiet);
-        let started = Instant::now();
-        let mut last_diag = (Instant::now(), 0u64);
+        let mut progress = Progress::new(scene.steps, dt, self.snapshot(resumed_after.unwrap_or(0)), self.quiet);
+        // the rate of the first diagnostics row counts from here (a resumed run's steps before
+        // are not this interval's)
+        let mut last_diag = (Instant::now(), self.particle_steps);
         let mut failure: Option<String> = None;
         let mut interrupted: Option<usize> = None;
 
@@ -346,12 +347,12 @@ impl<'a> Runner<'a> {
                     if let Some(why) = self.world.check(&self.limits).err().map(|v| v.to_string()).or(escaped) {
                         failure = Some(format!("the run went unstable: {why}; {}", self.last_checkpoint_words()));
                         // the state at the failure, for the post-mortem
-                        or_stop!('run, self.write_diagnostics(&run_dir, step, t, started, &mut last_diag));
+                        or_stop!('run, self.write_diagnostics(&run_dir, step, t, &mut last_diag));
                         break;
                     }
                 }
                 if diagnostics_every.is_some_and(|n| step % n == 0) {
-                    or_stop!('run, self.write_diagnostics(&run_dir, step, t, started, &mut last_diag));
+                    or_stop!('run, self.write_diagnostics(&run_dir, step, t, &mut last_diag));
                 }
                 if states_every.is_some_and(|n| step % n == 0) {
                     or_stop!('run, self.write_states(&run_dir, t));
@@ -463,21 +464,15 @@ impl<'a> Runner<'a> {
         }
     }
 
-    fn write_diagnostics(
-        &self,
-        run_dir: &RunDir,
-        step: u64,
-        t: f64,
-        started: Instant,
-        last: &mut (Instant, u64),
-    ) -> Result<(), Error> {
+    fn write_diagnostics(&self, run_dir: &RunDir, step: u64, t: f64, last: &mut (Instant, u64)) -> Result<(), Error> {
         match &run_dir.diagnostics {
-            Some(w) => w.write(DiagnosticsRows(vec![self.diagnostics_row(step, t, started, last)])),
+            // the wall time of the whole run, as the manifest counts it (a resume adds to it)
+            Some(w) => w.write(DiagnosticsRows(vec![self.diagnostics_row(step, t, run_dir.wall_time_s(), last)])),
             None => Ok(()),
         }
     }
 
-    fn diagnostics_row(&self, step: u64, t: f64, started: Instant, last: &mut (Instant, u64)) -> DiagnosticsRow {
+    fn diagnostics_row(&self, step: u64, t: f64, wall_time_s: f64, last: &mut (Instant, u64)) -> DiagnosticsRow {
         let stats = self.world.contact_stats();
         let balance = self.screen.as_ref().map_or(self.balance, |s| s.balance);
         let (by_class, on_deck) = match &self.screen {
@@ -512,7 +507,7 @@ impl<'a> Runner<'a> {
             kinetic_energy_j: self.world.kinetic_energy(),
             max_overlap_fraction: stats.max_overlap_fraction,
             contacts: (stats.pair_contacts + stats.wall_contacts) as u64,
-            wall_time_s: now.duration_since(started).as_secs_f64(),
+            wall_time_s,
             particle_steps_per_s: rate,
         }
     }

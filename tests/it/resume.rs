@@ -15,6 +15,8 @@ use std::time::{Duration, Instant};
 use crate::common::{repo, scratch, stderr};
 use crate::simulate::rows_bitwise;
 use crate::writer::read_all;
+use arrow_array::cast::AsArray;
+use arrow_array::types::Float64Type;
 
 const SCENE: &str = "tests/scenes/good/checkpointed-screen.yaml";
 
@@ -141,7 +143,27 @@ fn a_run_killed_at_a_fault_point_resumes_to_the_same_run() {
             .filter(|n| n.ends_with(".tmp"))
             .collect();
         assert!(leftovers.iter().all(|n| n.contains("ckpt")), "{fault}: stale part temporaries {leftovers:?}");
+        assert_wall_time_counts_the_whole_run(&run, fault);
     }
+}
+
+/// The diagnostics' wall time goes on from the checkpoint's across the resume (it restarted at
+/// 0 in the resumed process once) and ends within the manifest's.
+fn assert_wall_time_counts_the_whole_run(run: &Path, what: &str) {
+    let mut rows: Vec<(f64, f64)> = Vec::new();
+    for b in read_all(&run.join("diagnostics")) {
+        let t = b.column_by_name("time_s").unwrap().as_primitive::<Float64Type>();
+        let w = b.column_by_name("wall_time_s").unwrap().as_primitive::<Float64Type>();
+        rows.extend((0..b.num_rows()).map(|r| (t.value(r), w.value(r))));
+    }
+    rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+    // 0.3 s every 0.01 s; the rows between the checkpoint and the kill were not kept twice
+    assert_eq!(rows.len(), 30, "{what}: diagnostics rows");
+    for pair in rows.windows(2) {
+        assert!(pair[1].1 >= pair[0].1, "{what}: wall time went back from {:?} to {:?}", pair[0], pair[1]);
+    }
+    let total = manifest(run)["wall_time_s"].as_f64().unwrap();
+    assert!(rows[29].1 <= total, "{what}: last row's wall time {} > the manifest's {total}", rows[29].1);
 }
 
 /// SIGKILL at a moment the test does not choose (after the third checkpoint appears), then
