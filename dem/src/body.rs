@@ -12,9 +12,13 @@
 //! The caller computes the mass properties (mass, principal moments, the sub-sphere offsets in
 //! the principal frame from the centre of mass); dem trusts them.
 //!
-//! Body indices are stable except on removal (compaction that keeps the order of the
-//! survivors); particles are re-sorted at rebuilds but a body lists its sub-spheres in the
-//! order of its [`BodyInit::spheres`], so its force sum has a fixed order on any thread count.
+//! Bodies are re-sorted with the particles at neighbour rebuilds (into the order of their
+//! sub-spheres in memory, so the body passes stream through both) and compacted on removal:
+//! find a body by its id ([`BodySet::index_of`]), not by an index kept across steps. Nothing
+//! the physics computes depends on the body order: each body's passes touch only its own
+//! state, and the neighbour search takes the bodies in id order. A body lists its sub-spheres
+//! in the order of its [`BodyInit::spheres`], so its force sum has a fixed order on any thread
+//! count.
 
 use glam::{DQuat, DVec3};
 
@@ -160,6 +164,43 @@ impl BodySet {
         self.inv_inertia.push(DVec3::new(inv(b.inertia.x), inv(b.inertia.y), inv(b.inertia.z)));
         self.force.push(DVec3::ZERO);
         self.torque.push(DVec3::ZERO);
+    }
+
+    /// Reorder the bodies: new body k is old body `order[k]` (a permutation). Returns old index
+    /// → new. Member particle indices are unchanged (the caller renumbers particles apart).
+    pub(crate) fn permute(&mut self, order: &[u32]) -> Vec<u32> {
+        debug_assert_eq!(order.len(), self.len());
+        let mut new_of = vec![NO_BODY; order.len()];
+        let (mut member, mut offset, mut arm, mut start) = (Vec::with_capacity(self.member.len()), Vec::with_capacity(self.member.len()), Vec::with_capacity(self.member.len()), Vec::with_capacity(order.len() + 1));
+        start.push(0u32);
+        for (k, &b) in order.iter().enumerate() {
+            new_of[b as usize] = k as u32;
+            let members = self.member_start[b as usize] as usize..self.member_start[b as usize + 1] as usize;
+            member.extend_from_slice(&self.member[members.clone()]);
+            offset.extend_from_slice(&self.offset[members.clone()]);
+            arm.extend_from_slice(&self.arm[members]);
+            start.push(member.len() as u32);
+        }
+        fn gather<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
+            *v = order.iter().map(|&b| v[b as usize]).collect();
+        }
+        macro_rules! g {
+            ($($f:ident),*) => { $( gather(&mut self.$f, order); )* };
+        }
+        g!(id, position, velocity, omega, angmom, orientation, mass, inv_mass, inertia, inv_inertia, force, torque);
+        self.member = member;
+        self.offset = offset;
+        self.arm = arm;
+        self.member_start = start;
+        new_of
+    }
+
+    /// The bodies in ascending id order (the order the neighbour search takes them in, whatever
+    /// their storage order).
+    pub(crate) fn id_order(&self) -> Vec<u32> {
+        let mut order: Vec<u32> = (0..self.len() as u32).collect();
+        order.sort_unstable_by_key(|&b| self.id[b as usize]);
+        order
     }
 
     /// Keep the bodies with `keep[b]` (in order) and renumber their members by `particle_map`

@@ -731,12 +731,14 @@ impl World {
         let has_bodies = !self.bodies.is_empty();
         if has_bodies {
             let (p, b) = (&self.particles, &self.bodies);
+            let order = b.id_order();
             let from = BodyUnits {
                 pos: &p.position,
                 radius: &p.radius,
                 body_of: &p.body,
                 centre: &b.position,
                 member_start: &b.member_start,
+                order: &order,
                 member: &b.member,
                 arm: &b.arm,
             };
@@ -785,6 +787,20 @@ impl World {
                 }
                 for m in &mut self.bodies.member {
                     *m = nb.inv[*m as usize];
+                }
+                if has_bodies {
+                    // The bodies follow their sub-spheres (the particle order keeps a body's
+                    // members together): both body passes then stream through memory instead
+                    // of jumping to each body's spheres (they took a third of a clump run).
+                    let b = &self.bodies;
+                    let mut order: Vec<u32> = (0..b.len() as u32).collect();
+                    order.sort_unstable_by_key(|&k| b.member[b.member_start[k as usize] as usize]);
+                    let new_of = self.bodies.permute(&order);
+                    for body in &mut self.particles.body {
+                        if *body != NO_BODY {
+                            *body = new_of[*body as usize];
+                        }
+                    }
                 }
                 let mut wh = Vec::new();
                 for sc in &mut self.scratch {

@@ -178,6 +178,22 @@ impl Plate {
     }
 
     /// Appends the contacts of the sphere (`c`, `r`) to `out`, in increasing feature key.
+    /// True when [`Plate::contacts`] of the sphere `c`, `r` finds nothing, by the same
+    /// comparisons: clear of the plate's faces and holes (`near_plate` is false) and of every
+    /// wall. Most spheres of a bed are (above the plate, away from the walls): the deck wall
+    /// asks this first and skips the contact search.
+    #[inline]
+    pub fn clear_of(&self, c: DVec3, r: f64) -> bool {
+        let t = self.thickness_m;
+        let near_plate = c.z < r && c.z > -t - r;
+        let side_span = c.x >= 0.0 && c.x <= self.length_m && c.z > -t && c.z < self.side_wall_height_m;
+        let low_y = c.y >= 0.0 && c.y < r;
+        let high_y = c.y <= self.width_m && self.width_m - c.y < r;
+        let back =
+            c.y >= 0.0 && c.y <= self.width_m && c.z > -t && c.z < self.back_wall_height_m && c.x >= 0.0 && c.x < r;
+        !near_plate && !(side_span && (low_y || high_y)) && !back
+    }
+
     pub fn contacts(&self, c: DVec3, r: f64, out: &mut Vec<PlateContact>) {
         let start = out.len();
         let t = self.thickness_m;
@@ -318,6 +334,39 @@ mod tests {
         let mut out = Vec::new();
         p.contacts(c, r, &mut out);
         out
+    }
+
+    /// `clear_of` is only a shortcut: wherever it says clear, the full search finds nothing
+    /// (a lattice of centres through the holes, over the plate, beyond every wall and edge, four
+    /// radii); and it does clear the spheres that float above the plate away from the walls.
+    #[test]
+    fn clear_of_never_hides_a_contact() {
+        let p = plate();
+        let (mut clear, mut touching, mut total) = (0, 0, 0);
+        for &r in &[0.002, 0.004, 0.009, 0.03] {
+            for i in 0..=85 {
+                for j in 0..=48 {
+                    for k in 0..=40 {
+                        // x in [-20, 320] mm, y in [-20, 172] mm, z in [-30, 130] mm
+                        let c =
+                            DVec3::new(-0.020 + 0.004 * i as f64, -0.020 + 0.004 * j as f64, -0.030 + 0.004 * k as f64);
+                        let found = contacts(&p, c, r);
+                        total += 1;
+                        touching += usize::from(!found.is_empty());
+                        if p.clear_of(c, r) {
+                            clear += 1;
+                            assert!(found.is_empty(), "clear_of({c}, {r}) but {found:?}");
+                        }
+                    }
+                }
+            }
+        }
+        assert!(touching > 10_000, "the lattice touches the plate and walls ({touching})");
+        assert!(clear > total / 2, "{clear} of {total} cleared");
+        assert!(p.clear_of(DVec3::new(0.1, 0.075, 0.05), 0.005));
+        assert!(!p.clear_of(DVec3::new(0.1, 0.075, 0.004), 0.005), "on the plate");
+        assert!(!p.clear_of(DVec3::new(0.1, 0.003, 0.05), 0.005), "at a side wall");
+        assert!(!p.clear_of(DVec3::new(0.003, 0.075, 0.05), 0.005), "at the back wall");
     }
 
     #[test]

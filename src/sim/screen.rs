@@ -78,6 +78,7 @@ impl WallGeometry for DeckGeometry {
         // cheap reject: far above the walls' tops, or far below the plate
         if local.z > self.plate.side_wall_height_m.max(self.plate.back_wall_height_m) + radius
             || local.z < -self.plate.thickness_m - radius
+            || self.plate.clear_of(local, radius)
         {
             return;
         }
