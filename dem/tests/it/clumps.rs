@@ -395,6 +395,28 @@ fn clump_bed_same_bits_on_one_and_two_threads() {
     }
 }
 
+/// After rebuilds the bodies are stored in the order of their sub-spheres, each body's spheres
+/// consecutive (the body passes then stream through both). The stirred bed mixes the spheres
+/// out of their insertion order within 2,000 steps, so a body order left as inserted fails.
+#[test]
+fn bodies_follow_their_spheres_in_memory() {
+    let mut w = clump_bed_stirred(16, 16, 8, 2.0);
+    let ids: std::collections::BTreeSet<u64> = w.bodies().ids().iter().copied().collect();
+    w.run(2000);
+    assert!(w.neighbor_builds() > 2, "the run rebuilt ({} builds)", w.neighbor_builds());
+    let b = w.bodies();
+    let first: Vec<u32> = (0..b.len()).map(|k| b.members(k)[0]).collect();
+    for k in 0..b.len() {
+        let m = b.members(k);
+        assert!(m.windows(2).all(|p| p[1] == p[0] + 1), "body {k}: spheres {m:?} not consecutive");
+        assert!(m.iter().all(|&i| w.particles().body_indices()[i as usize] == k as u32), "body {k}: its spheres name another body");
+        assert!(m.iter().all(|&i| w.particles().ids()[i as usize] == b.ids()[k]), "body {k}: its spheres carry another id");
+    }
+    assert!(first.windows(2).all(|p| p[0] < p[1]), "bodies not in the order of their spheres");
+    let after: std::collections::BTreeSet<u64> = b.ids().iter().copied().collect();
+    assert_eq!(ids, after, "the same bodies");
+}
+
 /// A spinning dumbbell crossing the periodic y boundary several times (no gravity, no walls):
 /// its sub-spheres stay rigidly 2R apart (minimum image, to 1e-15 m), the centre of mass stays
 /// in the box after each rebuild, and rebuilds come only from motion (about one per skin/2 of
