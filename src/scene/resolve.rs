@@ -332,6 +332,33 @@ pub fn resolve(raw: &RawScene, file: &Path, index: &LocationIndex) -> Result<Sce
             .map(|v| c.positive("stability.impact_speed_m_s", v, "an impact speed")),
     };
 
+    // The neighbour search takes one periodic image per pair (of spheres, or of clumps by their
+    // bounding spheres): two of the largest particles must not reach each other through two
+    // images, so a periodic interval is at least twice their reach (2 R + the skin, at most 1 mm).
+    let largest_radius_m = feed
+        .iter()
+        .flat_map(|f| &f.classes)
+        .map(|k| k.radius_m)
+        .chain(particles.iter().map(|p| p.max_radius_m))
+        .fold(0.0, f64::max);
+    let reach_m = 2.0 * largest_radius_m + MAX_SKIN_M;
+    for (axis, interval) in [("x_m", periodic.x_m), ("y_m", periodic.y_m)] {
+        if let Some([low, high]) = interval.filter(|[low, high]| high - low < 2.0 * reach_m) {
+            c.fail_here(
+                &format!("periodic.{axis}"),
+                format!(
+                    "the periodic interval is {:.1} mm long: at least {:.1} mm expected, twice the reach of \
+                     two of the largest particles ({:.1} mm: their radius or bounding radius {:.1} mm, twice, \
+                     plus the 1 mm skin), so that no pair meets through two images",
+                    (high - low) * 1e3,
+                    2.0 * reach_m * 1e3,
+                    reach_m * 1e3,
+                    largest_radius_m * 1e3
+                ),
+            );
+        }
+    }
+
     let has_clumps = feed.iter().flat_map(|f| &f.classes).any(|k| !k.clumps.is_empty());
     let outputs = resolve_outputs(&mut c, &raw.outputs, dt_s, has_clumps);
 
@@ -368,6 +395,9 @@ fn elastic_of(materials: &[Material], id: MaterialId) -> DemMaterial {
         .map(|m| DemMaterial { youngs_modulus: m.youngs_modulus_pa, poisson_ratio: m.poisson_ratio, density: 0.0 })
         .unwrap_or(DemMaterial { youngs_modulus: f64::NAN, poisson_ratio: f64::NAN, density: 0.0 })
 }
+
+/// The largest Verlet skin a run uses (`sim::setup::skin_m`), m.
+pub const MAX_SKIN_M: f64 = 1e-3;
 
 const MM: f64 = 1e-3;
 

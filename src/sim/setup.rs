@@ -13,7 +13,7 @@ use crate::scene::raw::{RollingModel, TangentialModel};
 /// The Verlet skin: 1 mm (as the LAMMPS benchmark input), or half the smallest radius when that
 /// is smaller, so that small particles do not list far more neighbours than they touch.
 pub fn skin_m(smallest_radius_m: f64) -> f64 {
-    (0.5 * smallest_radius_m).min(1e-3)
+    (0.5 * smallest_radius_m).min(crate::scene::resolve::MAX_SKIN_M)
 }
 
 pub fn material_table(scene: &Scene) -> MaterialTable {
