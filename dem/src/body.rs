@@ -14,9 +14,8 @@
 //!
 //! Bodies are re-sorted with the particles at neighbour rebuilds (into the order of their
 //! sub-spheres in memory, so the body passes stream through both) and compacted on removal:
-//! find a body by its id ([`BodySet::index_of`]), not by an index kept across steps. Nothing
-//! the physics computes depends on the body order: each body's passes touch only its own
-//! state, and the neighbour search takes the bodies in id order. A body lists its sub-spheres
+//! find a body by its id ([`BodySet::index_of`]), not by an index kept across steps. The order
+//! is part of the state (a checkpoint keeps it), so runs stay deterministic. A body lists its sub-spheres
 //! in the order of its [`BodyInit::spheres`], so its force sum has a fixed order on any thread
 //! count.
 
@@ -193,14 +192,6 @@ impl BodySet {
         self.arm = arm;
         self.member_start = start;
         new_of
-    }
-
-    /// The bodies in ascending id order (the order the neighbour search takes them in, whatever
-    /// their storage order).
-    pub(crate) fn id_order(&self) -> Vec<u32> {
-        let mut order: Vec<u32> = (0..self.len() as u32).collect();
-        order.sort_unstable_by_key(|&b| self.id[b as usize]);
-        order
     }
 
     /// Keep the bodies with `keep[b]` (in order) and renumber their members by `particle_map`

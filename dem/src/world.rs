@@ -731,14 +731,12 @@ impl World {
         let has_bodies = !self.bodies.is_empty();
         if has_bodies {
             let (p, b) = (&self.particles, &self.bodies);
-            let order = b.id_order();
             let from = BodyUnits {
                 pos: &p.position,
                 radius: &p.radius,
                 body_of: &p.body,
                 centre: &b.position,
                 member_start: &b.member_start,
-                order: &order,
                 member: &b.member,
                 arm: &b.arm,
             };
@@ -795,10 +793,12 @@ impl World {
                     let b = &self.bodies;
                     let mut order: Vec<u32> = (0..b.len() as u32).collect();
                     order.sort_unstable_by_key(|&k| b.member[b.member_start[k as usize] as usize]);
-                    let new_of = self.bodies.permute(&order);
-                    for body in &mut self.particles.body {
-                        if *body != NO_BODY {
-                            *body = new_of[*body as usize];
+                    if order.iter().enumerate().any(|(k, &b)| k as u32 != b) {
+                        let new_of = self.bodies.permute(&order);
+                        for body in &mut self.particles.body {
+                            if *body != NO_BODY {
+                                *body = new_of[*body as usize];
+                            }
                         }
                     }
                 }

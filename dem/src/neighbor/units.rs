@@ -20,9 +20,6 @@ pub struct BodyUnits<'a> {
     pub centre: &'a [DVec3],
     /// Members of body b: `member[member_start[b]..member_start[b + 1]]` (particle indices).
     pub member_start: &'a [u32],
-    /// The order to take the bodies in (their ids ascending: the units, hence the particle
-    /// order and every pair sum, do not depend on how the bodies are stored).
-    pub order: &'a [u32],
     /// Particle index of each member.
     pub member: &'a [u32],
     /// Offset of each member from its body's centre, space frame (`member` order).
@@ -30,7 +27,7 @@ pub struct BodyUnits<'a> {
 }
 
 /// The units of one neighbour build: free spheres first (by particle index), then bodies (by
-/// id).
+/// body index).
 #[derive(Clone, Debug, Default)]
 pub struct Units {
     /// Centre of each unit's bounding sphere (a body's centre of mass).
@@ -72,9 +69,7 @@ impl Units {
                 self.start.push(self.member.len() as u32);
             }
         }
-        for &k in b.order {
-            let k = k as usize;
-            let c = b.centre[k];
+        for (k, &c) in b.centre.iter().enumerate() {
             let mut r = 0.0f64;
             for m in b.member_start[k] as usize..b.member_start[k + 1] as usize {
                 let i = b.member[m] as usize;
