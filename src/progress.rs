@@ -43,7 +43,10 @@ impl Progress {
         let mode = if quiet {
             Mode::Quiet
         } else if std::io::stderr().is_terminal() {
-            let bar = ProgressBar::new(total_steps).with_position(start.step);
+            // a resumed run: the steps before the checkpoint are not this process's rate
+            // (set_position feeds the estimator, reset_eta then restarts its clock)
+            let bar = ProgressBar::new(total_steps);
+            bar.set_position(start.step);
             bar.reset_eta();
             bar.set_style(
                 ProgressStyle::with_template("{bar:30} {msg} eta {eta}")

@@ -475,7 +475,7 @@ impl Saved {
         let starts_ok = if m == 0 {
             ms.is_empty()
         } else {
-            ms.len() == m + 1 && ms[0] == 0 && ms.windows(2).all(|w| w[0] <= w[1]) && ms[m] as usize == nm
+            ms.len() == m + 1 && ms[0] == 0 && ms.windows(2).all(|w| w[0] < w[1]) && ms[m] as usize == nm
         };
         if !starts_ok || b.offset.len() != nm || b.arm.len() != nm {
             return Err(format!(

@@ -177,7 +177,6 @@ impl Plate {
         x >= 0.0 && x <= self.length_m && y >= 0.0 && y <= self.width_m
     }
 
-    /// Appends the contacts of the sphere (`c`, `r`) to `out`, in increasing feature key.
     /// True when [`Plate::contacts`] of the sphere `c`, `r` finds nothing, by the same
     /// comparisons: clear of the plate's faces and holes (`near_plate` is false) and of every
     /// wall. Most spheres of a bed are (above the plate, away from the walls): the deck wall
@@ -194,6 +193,7 @@ impl Plate {
         !near_plate && !(side_span && (low_y || high_y)) && !back
     }
 
+    /// Appends the contacts of the sphere (`c`, `r`) to `out`, in increasing feature key.
     pub fn contacts(&self, c: DVec3, r: f64, out: &mut Vec<PlateContact>) {
         let start = out.len();
         let t = self.thickness_m;

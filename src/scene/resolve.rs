@@ -343,13 +343,14 @@ pub fn resolve(raw: &RawScene, file: &Path, index: &LocationIndex) -> Result<Sce
         .fold(0.0, f64::max);
     let reach_m = 2.0 * largest_radius_m + MAX_SKIN_M;
     for (axis, interval) in [("x_m", periodic.x_m), ("y_m", periodic.y_m)] {
-        if let Some([low, high]) = interval.filter(|[low, high]| high - low < 2.0 * reach_m) {
+        // (an inverted interval is already refused above)
+        if let Some([low, high]) = interval.filter(|[low, high]| low < high && high - low < 2.0 * reach_m) {
             c.fail_here(
                 &format!("periodic.{axis}"),
                 format!(
                     "the periodic interval is {:.1} mm long: at least {:.1} mm expected, twice the reach of \
                      two of the largest particles ({:.1} mm: their radius or bounding radius {:.1} mm, twice, \
-                     plus the 1 mm skin), so that no pair meets through two images",
+                     plus 1 mm, the largest skin), so that no pair meets through two images",
                     (high - low) * 1e3,
                     2.0 * reach_m * 1e3,
                     reach_m * 1e3,
