@@ -48,6 +48,25 @@ pub struct BodyInit {
     pub material: u16,
 }
 
+/// `$op(&mut $set.column, $arg)` for every per-body column of a [`BodySet`] (one list, so that
+/// reordering and compaction cannot miss a column; the member columns are rebuilt apart).
+macro_rules! per_body_columns {
+    ($set:ident, $op:ident, $arg:expr) => {
+        $op(&mut $set.id, $arg);
+        $op(&mut $set.position, $arg);
+        $op(&mut $set.velocity, $arg);
+        $op(&mut $set.omega, $arg);
+        $op(&mut $set.angmom, $arg);
+        $op(&mut $set.orientation, $arg);
+        $op(&mut $set.mass, $arg);
+        $op(&mut $set.inv_mass, $arg);
+        $op(&mut $set.inertia, $arg);
+        $op(&mut $set.inv_inertia, $arg);
+        $op(&mut $set.force, $arg);
+        $op(&mut $set.torque, $arg);
+    };
+}
+
 /// Struct-of-arrays storage of the bodies (read through [`crate::World::bodies`]).
 #[derive(Clone, Debug, Default)]
 pub struct BodySet {
@@ -183,10 +202,7 @@ impl BodySet {
         fn gather<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
             *v = order.iter().map(|&b| v[b as usize]).collect();
         }
-        macro_rules! g {
-            ($($f:ident),*) => { $( gather(&mut self.$f, order); )* };
-        }
-        g!(id, position, velocity, omega, angmom, orientation, mass, inv_mass, inertia, inv_inertia, force, torque);
+        per_body_columns!(self, gather, order);
         self.member = member;
         self.offset = offset;
         self.arm = arm;
@@ -223,10 +239,7 @@ impl BodySet {
             }
             v.truncate(w);
         }
-        macro_rules! c {
-            ($($f:ident),*) => { $( compact(&mut self.$f, keep); )* };
-        }
-        c!(id, position, velocity, omega, angmom, orientation, mass, inv_mass, inertia, inv_inertia, force, torque);
+        per_body_columns!(self, compact, keep);
         self.member = member;
         self.offset = offset;
         self.arm = arm;
