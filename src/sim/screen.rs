@@ -262,12 +262,15 @@ impl Screen {
                 || new.iter().any(|n| touches(n.position_m, n))
         });
         for n in created {
+            // the class size is every particle's sieve size: a sphere's diameter, and a clump is
+            // scaled to it (its bounding diameter is larger: 1.1 to 1.65x for the bundled templates)
+            let size_mm = self.class_sizes_mm[n.class as usize];
             events.push(Event {
                 time_s: t,
                 kind: EventKind::Feed,
                 particle_id: n.id,
                 size_class: n.class,
-                size_mm: n.radius_m * 2e3,
+                size_mm,
                 mass_kg: n.mass_kg,
                 position_m: n.position_m.to_array(),
                 velocity_m_s: n.velocity_m_s.to_array(),
@@ -275,7 +278,7 @@ impl Screen {
             });
             self.balance.fed_count += 1;
             self.balance.fed_mass_kg += n.mass_kg;
-            self.meta.insert(n.id, ParticleMeta { class: n.class, size_mm: n.radius_m * 2e3, mass_kg: n.mass_kg });
+            self.meta.insert(n.id, ParticleMeta { class: n.class, size_mm, mass_kg: n.mass_kg });
             self.untouched.insert(n.id);
             self.pending_add.push((n, t));
         }

@@ -107,6 +107,13 @@ fn a_clump_screen_run_accounts_for_every_clump_once() {
         "select max(n) from (select count(*) n from read_parquet('RUN/events/*.parquet') where event in ('pass', 'discharge', 'lost') group by particle_id)",
     );
     assert_eq!(terminal, vec!["1"]);
+    // `size_mm` is the sieve size, the class size, for a clump as for a sphere (Equation 1 cuts
+    // by it): not the clump's bounding diameter (22 to 33 mm for these 20 mm clumps)
+    let sizes = duckdb_rows(
+        &one,
+        "select size_class, min(size_mm), max(size_mm) from read_parquet('RUN/events/*.parquet') group by all order by all",
+    );
+    assert_eq!(sizes, vec!["0 20.0 20.0", "1 6.0 6.0"], "every event carries its class size");
     // unit quaternions (to 1e-12) for the clumps, the identity for the spheres
     let q = duckdb_rows(
         &one,
