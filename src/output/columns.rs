@@ -143,7 +143,15 @@ pub fn states() -> Vec<Column> {
             col("size_class", Kind::U16, "", "index into the feed size classes (0 for particles from a file)"),
             "outputs.states.columns has size",
         ),
-        when(col("radius_m", Kind::F64, "m", "particle radius (a clump: its bounding radius, centre of mass to farthest surface)"), "outputs.states.columns has size"),
+        when(
+            col(
+                "radius_m",
+                Kind::F64,
+                "m",
+                "particle radius (a clump: its bounding radius, centre of mass to farthest surface)",
+            ),
+            "outputs.states.columns has size",
+        ),
         when(
             col(
                 "qx",
