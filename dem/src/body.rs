@@ -15,9 +15,9 @@
 //! Bodies are re-sorted with the particles at neighbour rebuilds (into the order of their
 //! sub-spheres in memory, so the body passes stream through both) and compacted on removal:
 //! find a body by its id ([`BodySet::index_of`]), not by an index kept across steps. The order
-//! is part of the state (a checkpoint keeps it), so runs stay deterministic. A body lists its sub-spheres
-//! in the order of its [`BodyInit::spheres`], so its force sum has a fixed order on any thread
-//! count.
+//! is part of the state (a checkpoint keeps it), so runs stay deterministic. A body lists its
+//! sub-spheres in the order of its [`BodyInit::spheres`], so its force sum has a fixed order on
+//! any thread count.
 
 use glam::{DQuat, DVec3};
 
