@@ -23,6 +23,8 @@ pub struct ApertureLattice {
     /// Centre of the first opening from the panel's upstream edge / its low-y edge, m.
     pub first_centre_along_m: f64,
     pub first_centre_across_m: f64,
+    /// Relief angle of the aperture walls from the deck normal (0: straight walls), rad.
+    pub taper_rad: f64,
 }
 
 /// How a lattice fails to fit its panel, for the scene validator to report.
@@ -73,6 +75,7 @@ impl ApertureLattice {
             pitch_across_m: across.pitch,
             first_centre_along_m: along.first,
             first_centre_across_m: across.first,
+            taper_rad: 0.0,
         }
     }
 
@@ -104,6 +107,22 @@ impl ApertureLattice {
             land = land.min(self.pitch_across_m - self.opening_across_m);
         }
         land
+    }
+
+    /// How much each opening's edge recedes at the bottom face of a plate `thickness_m` thick, m.
+    pub fn bottom_widening_m(&self, thickness_m: f64) -> f64 {
+        thickness_m * self.taper_rad.tan()
+    }
+
+    /// [`ApertureLattice::smallest_land_m`] at the bottom face, where tapered openings are wider.
+    pub fn smallest_bottom_land_m(&self, panel_length_m: f64, panel_width_m: f64, thickness_m: f64) -> f64 {
+        let w = 2.0 * self.bottom_widening_m(thickness_m);
+        let bottom = ApertureLattice {
+            opening_along_m: self.opening_along_m + w,
+            opening_across_m: self.opening_across_m + w,
+            ..self.clone()
+        };
+        bottom.smallest_land_m(panel_length_m, panel_width_m)
     }
 }
 

@@ -15,6 +15,14 @@
 //! Concave lines (hole corners seen from inside, the back and side walls meeting the top face)
 //! give one contact per face, as a sphere in such a corner touches both faces.
 //! Apertures near the sphere are found in constant time from the lattice indices.
+//!
+//! Profiles: a plate of thickness 0 is a sheet (faces and one rim per hole edge, no walls). A
+//! tapered hole keeps its opening at the top face and widens downward by tan(taper) per unit of
+//! depth on every side: its walls lean outward, the top rims are sharper than a right angle and
+//! the bottom rims blunter. In the plane normal to a hole edge the plate's section is the convex
+//! set {-t <= z <= 0, n <= z tan(taper)} (n the distance into the hole from the top rim), so a
+//! centre in the hole has one closest point on each side's rim-wall-rim chain: the top rim, the
+//! wall's face or the bottom rim, found by projecting onto the wall's line and clamping.
 
 use glam::DVec3;
 
@@ -50,7 +58,7 @@ fn key(kind: u64, hole: u64, side: u64) -> u64 {
     kind << 56 | hole << 3 | side
 }
 
-/// An aperture in deck coordinates.
+/// An aperture in deck coordinates: its opening at the top face.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Hole {
     /// Unique index over the deck (panel-major, then along, then across).
@@ -59,11 +67,19 @@ pub struct Hole {
     pub x1: f64,
     pub y0: f64,
     pub y1: f64,
+    /// tan(taper): how far each edge recedes per unit of depth below the top face.
+    pub widening: f64,
 }
 
 impl Hole {
     fn contains_xy(&self, x: f64, y: f64) -> bool {
         x > self.x0 && x < self.x1 && y > self.y0 && y < self.y1
+    }
+
+    /// Whether (x, y) is inside the opening at `depth` below the top face.
+    fn contains_at(&self, x: f64, y: f64, depth: f64) -> bool {
+        let w = self.widening * depth;
+        x > self.x0 - w && x < self.x1 + w && y > self.y0 - w && y < self.y1 + w
     }
 }
 
@@ -82,6 +98,8 @@ pub struct Plate {
     panels: Vec<ApertureLattice>,
     /// First global hole index of each panel.
     panel_first_hole: Vec<u64>,
+    /// The most any opening widens at the bottom face, m (0 without taper).
+    max_bottom_widening_m: f64,
 }
 
 impl Plate {
@@ -104,6 +122,11 @@ impl Plate {
             panels_across: deck.panels_across,
             panels: deck.panels.clone(),
             panel_first_hole,
+            max_bottom_widening_m: deck
+                .panels
+                .iter()
+                .map(|p| p.bottom_widening_m(deck.thickness_m))
+                .fold(0.0, f64::max),
         }
     }
 
@@ -150,6 +173,7 @@ impl Plate {
                             x1: cx + ha,
                             y0: cy - hc,
                             y1: cy + hc,
+                            widening: lattice.taper_rad.tan(),
                         });
                     }
                 }
@@ -167,6 +191,24 @@ impl Plate {
         let mut found = None;
         self.holes_near(x, x, y, y, |h| {
             if h.contains_xy(x, y) {
+                found = Some(h);
+            }
+        });
+        found
+    }
+
+    /// The aperture whose opening level with `c` contains it: the top opening above the plate,
+    /// the bottom one below it, the opening at the centre's depth in between.
+    pub fn hole_around(&self, c: DVec3) -> Option<Hole> {
+        if self.max_bottom_widening_m == 0.0 {
+            return self.hole_at(c.x, c.y);
+        }
+        let depth = (-c.z).clamp(0.0, self.thickness_m);
+        let w = self.max_bottom_widening_m;
+        let mut found = None;
+        // the search rectangle reaches every hole whose bottom opening holds the point
+        self.holes_near(c.x - w, c.x + w, c.y - w, c.y + w, |h| {
+            if h.contains_at(c.x, c.y, depth) {
                 found = Some(h);
             }
         });
@@ -200,7 +242,7 @@ impl Plate {
         // Quick reject: the sphere is far from the plate and from the walls.
         let near_plate = c.z < r && c.z > -t - r;
         if near_plate {
-            let hole_under = self.hole_at(c.x, c.y);
+            let hole_under = self.hole_around(c);
             // Faces: the projection of the centre must fall on solid plate.
             if self.on_plate_xy(c.x, c.y) && hole_under.is_none() {
                 if c.z >= 0.0 && c.z < r {
@@ -229,43 +271,56 @@ impl Plate {
         out[start..].sort_by_key(|k| k.feature);
     }
 
-    /// Contacts with the four walls and eight rims of the hole containing the centre's projection.
+    /// Contacts with the four walls and eight rims of the hole around the centre. Per side, in
+    /// the plane normal to its edge: `n` the distance into the hole from the top rim's line,
+    /// `z` the height; the side's chain runs from the top rim (0, 0) down the wall to the bottom
+    /// rim (-k t, -t), k = tan(taper). Along the edge the closest point keeps the centre's
+    /// coordinate within the face's extent at its depth (the extent grows with the taper; a
+    /// straight hole never clamps a centre that is inside it).
     fn hole_contacts(&self, h: Hole, c: DVec3, r: f64, out: &mut Vec<PlateContact>) {
         let t = self.thickness_m;
-        // side 0: wall x = x0 (normal +x), 1: x = x1 (-x), 2: y = y0 (+y), 3: y = y1 (-y)
+        let k = h.widening;
+        let norm = (1.0 + k * k).sqrt();
+        let wall_length = t * norm;
+        // per side: (n, coordinate along the edge, the edge's extent at the top)
         let sides = [
-            (c.x - h.x0, DVec3::X, DVec3::new(h.x0, c.y, 0.0)),
-            (h.x1 - c.x, DVec3::NEG_X, DVec3::new(h.x1, c.y, 0.0)),
-            (c.y - h.y0, DVec3::Y, DVec3::new(c.x, h.y0, 0.0)),
-            (h.y1 - c.y, DVec3::NEG_Y, DVec3::new(c.x, h.y1, 0.0)),
+            (c.x - h.x0, c.y, (h.y0, h.y1)),
+            (h.x1 - c.x, c.y, (h.y0, h.y1)),
+            (c.y - h.y0, c.x, (h.x0, h.x1)),
+            (h.y1 - c.y, c.x, (h.x0, h.x1)),
         ];
-        for (side, (distance, normal, foot)) in sides.into_iter().enumerate() {
-            if distance >= r {
-                continue;
+        for (side, (n, along, (lo, hi))) in sides.into_iter().enumerate() {
+            if n >= r {
+                continue; // every point of the chain has n <= 0: out of reach
             }
-            let side = side as u64;
-            if c.z < 0.0 && c.z > -t {
-                // the wall's face: the centre is level with it
-                out.push(PlateContact {
-                    feature: key(kind::HOLE_WALL, h.index, side),
-                    normal,
-                    overlap: r - distance,
-                    point: DVec3::new(foot.x, foot.y, c.z),
-                });
+            // distance down the wall's line from the top rim, and off it into the hole
+            let down = (-k * n - c.z) / norm;
+            let (kind, n_q, z_q) = if down <= 0.0 {
+                (kind::TOP_RIM, 0.0, 0.0)
+            } else if down >= wall_length {
+                // a sheet's rim is one edge, above and below: one key, so a sphere passing
+                // through keeps its contact history
+                (if t == 0.0 { kind::TOP_RIM } else { kind::BOTTOM_RIM }, -k * t, -t)
             } else {
-                // above the top face or below the bottom one: the rim at that face
-                let (rim_z, rim_kind) = if c.z >= 0.0 { (0.0, kind::TOP_RIM) } else { (-t, kind::BOTTOM_RIM) };
-                let point = DVec3::new(foot.x, foot.y, rim_z);
-                let d = c - point;
-                let dist = d.length();
-                if dist < r && dist > 0.0 {
-                    out.push(PlateContact {
-                        feature: key(rim_kind, h.index, side),
-                        normal: d / dist,
-                        overlap: r - dist,
-                        point,
-                    });
-                }
+                (kind::HOLE_WALL, -k * down / norm, -down / norm)
+            };
+            let spread = -k * z_q;
+            let a_q = along.clamp(lo - spread, hi + spread);
+            let point = match side {
+                0 => DVec3::new(h.x0 + n_q, a_q, z_q),
+                1 => DVec3::new(h.x1 - n_q, a_q, z_q),
+                2 => DVec3::new(a_q, h.y0 + n_q, z_q),
+                _ => DVec3::new(a_q, h.y1 - n_q, z_q),
+            };
+            let d = c - point;
+            let dist = d.length();
+            if dist < r && dist > 0.0 {
+                out.push(PlateContact {
+                    feature: key(kind, h.index, side as u64),
+                    normal: d / dist,
+                    overlap: r - dist,
+                    point,
+                });
             }
         }
     }

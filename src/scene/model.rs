@@ -261,6 +261,12 @@ pub struct InitialParticles {
     pub count: usize,
     pub min_radius_m: f64,
     pub max_radius_m: f64,
+    /// A charge on a deck: the sieve sizes of its classes (the feed's, or its own), m.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub class_sizes_m: Vec<f64>,
+    /// A charge on a deck: each particle's size class (not written into JSON).
+    #[serde(skip)]
+    pub classes: Option<Vec<u16>>,
     /// The particles themselves (not written into JSON: the file is named above).
     #[serde(skip)]
     pub data: ParticleTable,

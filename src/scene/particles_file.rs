@@ -1,6 +1,7 @@
 //! Reading the particles a scene starts from: CSV (plain or zstd-compressed) or Parquet.
 //!
-//! Columns: `x_m, y_m, z_m, radius_m` required; `id`, `vx_m_s, vy_m_s, vz_m_s` and
+//! Columns: `x_m, y_m, z_m, radius_m` required; `id` (or `particle_id`, as in a run's
+//! states), `vx_m_s, vy_m_s, vz_m_s` and
 //! `wx_rad_s, wy_rad_s, wz_rad_s` optional (ids default to 1..N, velocities to zero).
 //! Errors name the line (CSV) or row (Parquet) and the column.
 
@@ -53,7 +54,7 @@ fn read_csv<R: Read>(reader: BufReader<R>) -> Result<ParticleTable, String> {
     for (slot, name) in required.iter_mut().zip(REQUIRED) {
         *slot = find(name).ok_or_else(|| format!("line 1: missing column {name} (have: {})", columns.join(", ")))?;
     }
-    let id_col = find("id");
+    let id_col = find("id").or_else(|| find("particle_id"));
     let optional = |names: [&str; 3]| -> Result<Option<[usize; 3]>, String> {
         let found: Vec<Option<usize>> = names.iter().map(|n| find(n)).collect();
         match (found[0], found[1], found[2]) {
@@ -174,7 +175,9 @@ fn float_column(batch: &RecordBatch, name: &str, base: usize) -> Result<Option<V
 }
 
 fn id_column(batch: &RecordBatch, base: usize) -> Result<Option<Vec<u64>>, String> {
-    let Some(array) = batch.column_by_name("id") else { return Ok(None) };
+    let Some(array) = batch.column_by_name("id").or_else(|| batch.column_by_name("particle_id")) else {
+        return Ok(None);
+    };
     if array.null_count() > 0 {
         return Err(format!("column id has nulls (rows from {base})"));
     }

@@ -155,7 +155,8 @@ pub struct RawDeck {
     pub panel_length_mm: f64,
     /// Size of one panel across the flow, mm.
     pub panel_width_mm: f64,
-    /// Thickness of the panels, mm (the depth of the aperture walls).
+    /// Thickness of the panels, mm (the depth of the aperture walls); 0 is a sheet: a surface
+    /// with holes, faces and rims but no aperture walls (a deck meshed from a CAD surface).
     pub thickness_mm: f64,
     /// Apertures of every panel (unless a panel overrides them).
     pub apertures: RawApertures,
@@ -197,6 +198,11 @@ pub struct RawApertures {
     /// Which way the long side points; rectangular apertures only.
     #[serde(default)]
     pub orientation: Option<ApertureOrientation>,
+    /// Relief angle of the aperture walls from the deck normal, degrees, 0 to 30 (default 0:
+    /// straight walls): each opening keeps its size at the top face and widens downward by
+    /// 2 thickness tan(taper), as polyurethane panels are moulded against pegging.
+    #[serde(default)]
+    pub taper_deg: Option<f64>,
     /// How the apertures are laid out in a panel.
     pub layout: RawLayout,
 }
@@ -428,11 +434,18 @@ pub struct RawPeriodic {
 #[serde(deny_unknown_fields)]
 pub struct RawParticlesFile {
     /// CSV (optionally zstd-compressed, `.csv.zst`) or Parquet file with columns
-    /// `x_m, y_m, z_m, radius_m` and optionally `id`, `vx_m_s, vy_m_s, vz_m_s`,
-    /// `wx_rad_s, wy_rad_s, wz_rad_s`. A relative path is relative to the scene file.
+    /// `x_m, y_m, z_m, radius_m` and optionally `id` (or `particle_id`), `vx_m_s, vy_m_s,
+    /// vz_m_s`, `wx_rad_s, wy_rad_s, wz_rad_s`. A relative path is relative to the scene file.
+    /// In a scene with a deck, positions and velocities are in the deck frame (as a run's
+    /// final_states), and the particles are a charge on the deck: each gets a feed event at
+    /// t = 0 and its fate.
     pub file: String,
     /// Material of the particles (a name from `materials`).
     pub material: String,
+    /// A charge's size classes (sieve sizes, mm) when the scene has no feed; with a feed its
+    /// classes are used. Each particle belongs to the class of its diameter (within 1 um).
+    #[serde(default)]
+    pub size_classes_mm: Option<Vec<f64>>,
 }
 
 #[derive(Debug, Clone, Deserialize, JsonSchema)]

@@ -282,6 +282,19 @@ pub fn resolve(raw: &RawScene, file: &Path, index: &LocationIndex) -> Result<Sce
     if feed.is_none() && raw.particles.is_none() {
         c.fail_here("", "the scene has no particles: give a `feed` or a `particles` file");
     }
+    let particles = match (particles, &raw.particles) {
+        (Some(p), Some(raw_p)) if deck.is_some() => Some(charge_classes(&mut c, p, raw_p, feed.as_ref())),
+        (p, Some(raw_p)) => {
+            if raw_p.size_classes_mm.is_some() {
+                c.fail_here(
+                    "particles.size_classes_mm",
+                    "size classes are for a charge on a deck: add a `deck` section",
+                );
+            }
+            p
+        }
+        (p, None) => p,
+    };
 
     // Every material that particles are made of needs a density and a contact with everything
     // it can touch.
@@ -412,12 +425,12 @@ fn resolve_deck(c: &mut Checker, d: &RawDeck, names: &[String]) -> Deck {
     }
     let length = c.positive("deck.panel_length_mm", d.panel_length_mm, "a panel length") * MM;
     let width = c.positive("deck.panel_width_mm", d.panel_width_mm, "a panel width") * MM;
-    let thickness = c.positive("deck.thickness_mm", d.thickness_mm, "a panel thickness") * MM;
+    let thickness = c.non_negative("deck.thickness_mm", d.thickness_mm, "a panel thickness (0: a sheet)") * MM;
     let side = c.positive("deck.side_walls.height_mm", d.side_walls.height_mm, "a wall height") * MM;
     let back = c.positive("deck.back_wall.height_mm", d.back_wall.height_mm, "a wall height") * MM;
 
     let panel_count = (d.panels_along.min(10_000) * d.panels_across.min(10_000)) as usize;
-    let default = resolve_apertures(c, "deck.apertures", &d.apertures, (length, width));
+    let default = resolve_apertures(c, "deck.apertures", &d.apertures, (length, width), thickness);
     let mut panels = vec![default; panel_count];
     for (i, o) in d.panel_overrides.iter().flatten().enumerate() {
         let path = format!("deck.panel_overrides[{i}]");
@@ -437,7 +450,7 @@ fn resolve_deck(c: &mut Checker, d: &RawDeck, names: &[String]) -> Deck {
             );
             continue;
         }
-        let lattice = resolve_apertures(c, &format!("{path}.apertures"), &o.apertures, (length, width));
+        let lattice = resolve_apertures(c, &format!("{path}.apertures"), &o.apertures, (length, width), thickness);
         panels[(o.along * d.panels_across + o.across) as usize] = lattice;
     }
     Deck {
@@ -454,7 +467,13 @@ fn resolve_deck(c: &mut Checker, d: &RawDeck, names: &[String]) -> Deck {
     }
 }
 
-fn resolve_apertures(c: &mut Checker, path: &str, a: &RawApertures, panel: (f64, f64)) -> ApertureLattice {
+fn resolve_apertures(
+    c: &mut Checker,
+    path: &str,
+    a: &RawApertures,
+    panel: (f64, f64),
+    thickness_m: f64,
+) -> ApertureLattice {
     let width = c.positive(&format!("{path}.width_mm"), a.width_mm, "an aperture width") * MM;
     let opening = match a.shape {
         ApertureShape::Square => {
@@ -531,7 +550,7 @@ fn resolve_apertures(c: &mut Checker, path: &str, a: &RawApertures, panel: (f64,
         }
     };
     match result {
-        Ok(lattice) => lattice,
+        Ok(lattice) => with_taper(c, path, a, lattice, panel, thickness_m),
         Err(LatticeProblem::DoesNotFit { direction }) => {
             let (size, panel_size) = if direction == "along" { (opening.0, panel.0) } else { (opening.1, panel.1) };
             c.fail(
@@ -903,5 +922,127 @@ fn resolve_outputs(c: &mut Checker, o: &RawOutputs, dt_s: f64, has_clumps: bool)
 fn initial_particles(file: std::path::PathBuf, material: MaterialId, data: ParticleTable) -> InitialParticles {
     let min_radius_m = data.radius_m.iter().copied().fold(f64::INFINITY, f64::min);
     let max_radius_m = data.radius_m.iter().copied().fold(0.0, f64::max);
-    InitialParticles { file, material, count: data.radius_m.len(), min_radius_m, max_radius_m, data }
+    InitialParticles {
+        file,
+        material,
+        count: data.radius_m.len(),
+        min_radius_m,
+        max_radius_m,
+        class_sizes_m: Vec::new(),
+        classes: None,
+        data,
+    }
+}
+
+/// The lattice with the taper of `a`: the tapered openings must stay apart and inside the panel
+/// at the bottom face, and a sheet has no walls to taper.
+fn with_taper(
+    c: &mut Checker,
+    path: &str,
+    a: &RawApertures,
+    mut lattice: ApertureLattice,
+    panel: (f64, f64),
+    thickness_m: f64,
+) -> ApertureLattice {
+    let Some(taper) = a.taper_deg else { return lattice };
+    let key = format!("{path}.taper_deg");
+    let taper = c.in_range(&key, taper, 0.0, 30.0, "a relief angle in degrees");
+    if taper.is_nan() || thickness_m.is_nan() {
+        return lattice;
+    }
+    if thickness_m == 0.0 && taper > 0.0 {
+        c.fail(&key, taper, "a sheet deck (thickness_mm: 0) has no aperture walls to taper");
+        return lattice;
+    }
+    lattice.taper_rad = taper.to_radians();
+    let land = lattice.smallest_bottom_land_m(panel.0, panel.1, thickness_m);
+    if land <= 0.0 {
+        // the largest angle that keeps a land at the bottom, by bisection
+        let (mut lo, mut hi) = (0.0f64, taper.to_radians());
+        for _ in 0..50 {
+            let mid = 0.5 * (lo + hi);
+            let trial = ApertureLattice { taper_rad: mid, ..lattice.clone() };
+            if trial.smallest_bottom_land_m(panel.0, panel.1, thickness_m) > 0.0 { lo = mid } else { hi = mid }
+        }
+        let largest = lo.to_degrees();
+        c.fail(
+            &key,
+            taper,
+            format!(
+                "the openings widen by {:.2} mm a side at the bottom face and touch each other or the panel edge: \
+                 expected at most {largest:.2} degrees for this thickness and lattice",
+                lattice.bottom_widening_m(thickness_m) / MM
+            ),
+        );
+        lattice.taper_rad = 0.0;
+    }
+    lattice
+}
+
+/// How far a charged particle's diameter may be from its class's sieve size, m: files carry
+/// sizes written in decimal.
+const CLASS_SIZE_TOLERANCE_M: f64 = 1e-6;
+
+/// A charge on a deck: every particle in the size class of its diameter, from the feed's classes
+/// or the charge's own `size_classes_mm`.
+fn charge_classes(
+    c: &mut Checker,
+    mut p: InitialParticles,
+    raw: &crate::scene::raw::RawParticlesFile,
+    feed: Option<&Feed>,
+) -> InitialParticles {
+    let sizes_m: Vec<f64> = match (feed, &raw.size_classes_mm) {
+        (Some(_), Some(_)) => {
+            c.fail_here(
+                "particles.size_classes_mm",
+                "the scene has a feed: its classes are the charge's, remove this key",
+            );
+            return p;
+        }
+        (Some(f), None) => {
+            if f.classes.iter().any(|k| !k.clumps.is_empty()) {
+                c.fail_here("particles.file", "a charge of spheres cannot join a feed of clumps");
+                return p;
+            }
+            f.classes.iter().map(|k| k.size_m).collect()
+        }
+        (None, Some(sizes)) => {
+            for (i, &s) in sizes.iter().enumerate() {
+                c.positive(&format!("particles.size_classes_mm[{i}]"), s, "a sieve size");
+            }
+            sizes.iter().map(|s| s * MM).collect()
+        }
+        (None, None) => {
+            c.fail_here(
+                "particles",
+                "a charge on a deck needs size classes: add `size_classes_mm` (or a feed, whose classes it takes)",
+            );
+            return p;
+        }
+    };
+    let mut classes = Vec::with_capacity(p.count);
+    for (row, &r) in p.data.radius_m.iter().enumerate() {
+        let class = sizes_m.iter().position(|&s| (2.0 * r - s).abs() <= CLASS_SIZE_TOLERANCE_M);
+        match class {
+            Some(k) => classes.push(k as u16),
+            None => {
+                let known: Vec<String> = sizes_m.iter().map(|s| format!("{}", s / MM)).collect();
+                c.fail(
+                    "particles.file",
+                    &raw.file,
+                    format!(
+                        "particle {} (row {}) has diameter {} mm: expected one of the size classes ({} mm)",
+                        p.data.id[row],
+                        row + 1,
+                        2.0 * r / MM,
+                        known.join(", ")
+                    ),
+                );
+                return p;
+            }
+        }
+    }
+    p.class_sizes_m = sizes_m;
+    p.classes = Some(classes);
+    p
 }

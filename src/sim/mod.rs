@@ -6,6 +6,7 @@
 //! run with exit code 1, naming the particle, the time and the cause; every file written so far
 //! stays complete and readable, and the manifest says `failed`.
 
+pub mod ledger;
 pub mod screen;
 pub mod setup;
 
@@ -19,12 +20,13 @@ use dem::{GuardLimits, World};
 use crate::check;
 use crate::checkpoint::{self, Checkpoint, codec};
 use crate::error::{Error, InputError};
-use crate::output::manifest::{Manifest, MassBalance, Status};
-use crate::output::rows::{DiagnosticsRow, DiagnosticsRows, Event, EventKind, EventRows, StateRows};
+use crate::output::manifest::{Manifest, Status};
+use crate::output::rows::{DiagnosticsRow, DiagnosticsRows, Event, EventRows, StateRows};
 use crate::output::{PartOptions, RunDir, RunOutcome};
 use crate::progress::{Progress, Snapshot};
 use crate::scene::Scene;
 use crate::scene::raw::StateColumn;
+use ledger::Ledger;
 use screen::Screen;
 
 /// Steps between two guard checks.
@@ -182,7 +184,7 @@ struct Runner<'a> {
     quiet: bool,
     stop: Option<Arc<AtomicUsize>>,
     events: Vec<Event>,
-    balance: MassBalance,
+    ledger: Ledger,
     particle_steps: u64,
     /// Steps times spheres of the DEM (a clump counts its spheres): the solver's work.
     sphere_steps: u64,
@@ -192,30 +194,31 @@ impl<'a> Runner<'a> {
     fn new(scene: &'a Scene, source: &'a SceneSource, report: &check::Report, options: &RunOptions) -> Self {
         let smallest = smallest_radius(scene);
         let mut world = setup::world(scene, smallest);
-        let screen = scene.deck.as_ref().map(|deck| Screen::new(scene, deck, &mut world));
+        let classes = scene.feed.as_ref().map_or(1, |f| f.classes.len());
+        let reach = scene.deck.as_ref().map(|deck| screen::deck_reach(deck, scene.vibration.as_ref()));
+        let mut ledger = Ledger::new(classes.max(scene.particles.as_ref().map_or(0, |p| p.class_sizes_m.len())), reach);
         let mut events = Vec::new();
-        let mut balance = MassBalance::default();
-        // particles from a file are fed at t = 0
-        if scene.particles.is_some() {
+        // particles from a file (a charge) are fed at t = 0, before the feeder's first particle
+        if let Some(initial) = &scene.particles {
             let p = world.particles();
+            let to_events = |x: dem::DVec3| match &scene.deck {
+                Some(deck) => screen::DeckFrame::new(deck.incline_rad).to_deck(x),
+                None => x,
+            };
             for i in 0..p.len() {
-                balance.fed_count += 1;
-                balance.fed_mass_kg += p.masses()[i];
+                let (class, size_mm) = match initial.classes.as_deref() {
+                    Some(classes) => (classes[i], initial.class_sizes_m[classes[i] as usize] * 1e3),
+                    None => (0, p.radii()[i] * 2e3),
+                };
+                let (x, v) = (to_events(p.positions()[i]), to_events(p.velocities()[i]));
+                let e = ledger.feed(p.ids()[i], class, size_mm, p.masses()[i], p.radii()[i], 0.0, x, v);
                 if scene.outputs.events {
-                    events.push(Event {
-                        time_s: 0.0,
-                        kind: EventKind::Feed,
-                        particle_id: p.ids()[i],
-                        size_class: 0,
-                        size_mm: p.radii()[i] * 2e3,
-                        mass_kg: p.masses()[i],
-                        position_m: p.positions()[i].to_array(),
-                        velocity_m_s: p.velocities()[i].to_array(),
-                        lost_reason: None,
-                    });
+                    events.push(e);
                 }
             }
         }
+        let first_feed_id = scene.particles.as_ref().map_or(1, |p| p.data.id.iter().copied().max().unwrap_or(0) + 1);
+        let screen = scene.deck.as_ref().map(|deck| Screen::new(scene, deck, &mut world, first_feed_id));
         Runner {
             scene,
             source,
@@ -226,7 +229,7 @@ impl<'a> Runner<'a> {
             quiet: options.quiet,
             stop: options.stop.clone(),
             events,
-            balance,
+            ledger,
             particle_steps: 0,
             sphere_steps: 0,
         }
@@ -238,11 +241,15 @@ impl<'a> Runner<'a> {
             Error::Run(format!("cannot restore the {what} from {}: {why}", ckpt.path.display()))
         };
         self.world.restore_state(&ckpt.world).map_err(|e| bad("particles", e.to_string()))?;
-        if let Some(screen) = &mut self.screen {
-            let mut d = codec::Decoder::new(&ckpt.screen);
-            screen.restore(&mut d).and_then(|()| d.finish()).map_err(|e| bad("screen", e.to_string()))?;
-        }
-        self.balance = ckpt.header.balance;
+        let mut d = codec::Decoder::new(&ckpt.screen);
+        let restore = || -> Result<(), codec::DecodeError> {
+            self.ledger.restore(&mut d)?;
+            if let Some(screen) = &mut self.screen {
+                screen.restore(&mut d)?;
+            }
+            d.finish()
+        };
+        restore().map_err(|e| bad("screen", e.to_string()))?;
         self.particle_steps = ckpt.header.particle_steps;
         self.sphere_steps = ckpt.header.sphere_steps;
         // the feed events of particles from a file were written before the first checkpoint
@@ -266,10 +273,11 @@ impl<'a> Runner<'a> {
             particle_steps: self.particle_steps,
             sphere_steps: self.sphere_steps,
             wall_time_s: run_dir.wall_time_s(),
-            balance: self.balance,
+            balance: self.ledger.balance,
             tables,
         };
         let mut screen = codec::Encoder::default();
+        self.ledger.save(&mut screen);
         if let Some(s) = &self.screen {
             s.save(&mut screen);
         }
@@ -328,16 +336,16 @@ impl<'a> Runner<'a> {
                 }
             };
             for step in first..=scene.steps {
-                let t = step as f64 * dt;
                 if let Some(screen) = &mut self.screen {
-                    screen.feed(&mut self.world, step, t, &mut self.events);
+                    screen.feed(&mut self.world, &mut self.ledger, &mut self.events);
                 }
                 self.world.step();
+                let t = self.world.time();
                 let spheres = self.world.particles().len();
                 self.sphere_steps += spheres as u64;
                 self.particle_steps += self.particles_alive() as u64;
                 if let Some(screen) = &mut self.screen {
-                    screen.detect(&self.world, t, &mut self.events);
+                    screen.detect(&self.world, &mut self.ledger, &mut self.events);
                 }
                 if self.events.len() >= EVENT_CHUNK {
                     or_stop!('run, self.flush_events(&run_dir));
@@ -381,15 +389,12 @@ impl<'a> Runner<'a> {
 
         // the particles created in the last batch join the world, the terminated ones leave it
         if let Some(screen) = &mut self.screen {
-            screen.apply_changes(&mut self.world, steps_done as f64 * dt);
+            let t = self.world.time();
+            screen.apply_changes(&mut self.world, &mut self.ledger, t);
         }
         let balance = match &self.screen {
-            Some(screen) => screen.final_balance(&self.world),
-            None => MassBalance {
-                on_deck_count: self.world.particles().len() as u64,
-                on_deck_mass_kg: self.world.particles().masses().iter().sum(),
-                ..self.balance
-            },
+            Some(screen) => screen.final_balance(&self.world, &self.ledger),
+            None => self.ledger.final_balance(self.world.particles().ids().iter().copied()),
         };
         let mut all = vec![StateColumn::Velocity, StateColumn::AngularVelocity, StateColumn::Size];
         if scene.has_clumps() {
@@ -474,10 +479,10 @@ impl<'a> Runner<'a> {
 
     fn diagnostics_row(&self, step: u64, t: f64, wall_time_s: f64, last: &mut (Instant, u64)) -> DiagnosticsRow {
         let stats = self.world.contact_stats();
-        let balance = self.screen.as_ref().map_or(self.balance, |s| s.balance);
+        let balance = self.ledger.balance;
         let (by_class, on_deck) = match &self.screen {
             Some(s) => {
-                let by_class = s.hold_up_by_class(&self.world);
+                let by_class = s.hold_up_by_class(&self.world, &self.ledger);
                 let total = by_class.iter().sum();
                 (by_class, total)
             }
@@ -560,9 +565,7 @@ impl<'a> Runner<'a> {
             });
         }
         rows.sort_by_key(|r| r.id);
-        if let Some(screen) = &self.screen {
-            rows.retain(|r| screen.is_on_deck(r.id));
-        }
+        rows.retain(|r| self.ledger.is_on_deck(r.id));
         let axes = |v: dem::DVec3| match &self.screen {
             Some(s) => s.frame().to_deck(v).to_array(),
             None => v.to_array(),
@@ -574,7 +577,7 @@ impl<'a> Runner<'a> {
             }
             None => dem::DQuat::IDENTITY,
         };
-        let class_of = |id: u64| self.screen.as_ref().and_then(|s| s.meta.get(&id)).map_or(0, |m| m.class);
+        let class_of = |id: u64| self.ledger.class_of(id);
         let want = |g: StateColumn| groups.contains(&g);
         StateRows {
             time_s: vec![t; rows.len()],

@@ -10,14 +10,13 @@
 //! gravity) until it joins the DEM world at the next batch of changes, at most [`APPLY_EVERY`]
 //! steps later, where it would have been: the neighbour list is rebuilt once per batch rather
 //! than for every particle, and the particle's path is the same (nothing touches it in the feed
-//! box's free fall; positions are checked against the current state when it is created). Pass: the centre went below the underside of the plate (it can
-//! only have gone through an aperture). Discharge: the centre went past the discharge end.
-//! Lost: over a side wall or the back wall, or far out of the domain. A particle with a terminal
-//! event leaves the world at the next batch of changes; until then it moves on as before and
-//! gets no second event.
+//! box's free fall; positions are checked against the current state when it is created). The
+//! fates (pass, discharge, lost) are judged by the run's [`Ledger`] against the plate where it
+//! can be; a particle with a terminal event leaves the world at the next batch of changes; until
+//! then it moves on as before and gets no second event. All times come from the world's clock.
 
 use std::cell::RefCell;
-use std::collections::{HashMap, HashSet};
+use std::collections::HashMap;
 
 use dem::{
     BodyInit, DQuat, DVec3, Motion as DemMotion, NO_BODY, ParticleInit, Wall, WallContact, WallGeometry, WallShape,
@@ -28,14 +27,13 @@ use crate::checkpoint::codec::{DecodeError, Decoder, Encoder};
 use crate::deck::{Plate, PlateContact};
 use crate::feed::{Feeder, NewParticle};
 use crate::output::manifest::{FeedStream, MassBalance};
-use crate::output::rows::{Event, EventKind, LostReason};
+use crate::output::rows::Event;
 use crate::scene::Scene;
 use crate::scene::model::{ClassClump, Deck, Vibration};
+use crate::sim::ledger::{DeckReach, Ledger};
 
 /// Steps between batches of particle insertions and removals.
 pub const APPLY_EVERY: u64 = 25;
-/// A particle whose centre is this far above the deck (deck frame z) has left the domain, m.
-pub const DOMAIN_HEIGHT_M: f64 = 2.0;
 
 /// The deck frame in the world, at the deck's mean position.
 #[derive(Debug, Clone, Copy)]
@@ -106,14 +104,6 @@ pub fn deck_wall(deck: &Deck, vibration: Option<&Vibration>) -> Wall {
     Wall::new(WallShape::Custom(Box::new(geometry)), deck.material as u16).with_motion(motion)
 }
 
-/// What the run knows of a particle beyond its physics.
-#[derive(Debug, Clone, Copy)]
-pub struct ParticleMeta {
-    pub class: u16,
-    pub size_mm: f64,
-    pub mass_kg: f64,
-}
-
 /// What the screen needs of a world particle, sphere or clump: id, centre (of mass), velocity.
 /// Spheres of a clump are not particles here: their body is.
 pub fn particles_of(world: &World) -> impl Iterator<Item = (u64, DVec3, DVec3)> + '_ {
@@ -126,16 +116,13 @@ pub fn particles_of(world: &World) -> impl Iterator<Item = (u64, DVec3, DVec3)> 
         .chain((0..b.len()).map(move |k| (b.ids()[k], b.positions()[k], b.velocities()[k])))
 }
 
-/// The screen: deck, feeder and the bookkeeping of events.
+/// The screen: deck, feeder, and the order of a step: feed, (the world steps), judge.
 pub struct Screen {
     frame: DeckFrame,
-    plate: Plate,
     deck_wall: usize,
-    feeder: Feeder,
+    /// None for a charge without a feed.
+    feeder: Option<Feeder>,
     material: u16,
-    pub meta: HashMap<u64, ParticleMeta>,
-    untouched: HashSet<u64>,
-    terminated: HashSet<u64>,
     /// Created particles waiting for the batch, with their creation time.
     pending_add: Vec<(NewParticle, f64)>,
     gravity_deck: DVec3,
@@ -153,8 +140,6 @@ pub struct Screen {
     box_max: DVec3,
     largest_radius_m: f64,
     sphere_r_max_m: f64,
-    pub balance: MassBalance,
-    pub class_count: usize,
     /// The first particle that left the domain where no particle can (a guard failure).
     escaped: Option<String>,
     /// Per class, its clump templates (empty for spheres).
@@ -162,24 +147,31 @@ pub struct Screen {
     class_sizes_mm: Vec<f64>,
 }
 
+/// Where the plate of `deck` can be under `vibration`, for the ledger's judgement.
+pub fn deck_reach(deck: &Deck, vibration: Option<&Vibration>) -> DeckReach {
+    let frame = DeckFrame::new(deck.incline_rad);
+    // the deck moves by A d sin(w t + phase) about its mean position: at most A |d_k| per axis
+    let stroke_m =
+        vibration.map_or(DVec3::ZERO, |v| frame.to_deck(DVec3::from(v.direction_world)).abs() * v.amplitude_m);
+    DeckReach { length_m: deck.length_m(), width_m: deck.width_m(), thickness_m: deck.thickness_m, stroke_m }
+}
+
 impl Screen {
-    /// Adds the deck to `world` and prepares the feeder.
-    pub fn new(scene: &Scene, deck: &Deck, world: &mut World) -> Screen {
+    /// Adds the deck to `world` and prepares the feeder (its first id `first_id`, after the
+    /// ids of the charge).
+    pub fn new(scene: &Scene, deck: &Deck, world: &mut World, first_id: u64) -> Screen {
         let frame = DeckFrame::new(deck.incline_rad);
-        let plate = Plate::new(deck);
         let deck_wall = world.add_wall(deck_wall(deck, scene.vibration.as_ref()));
-        let feed = scene.feed.as_ref().expect("a screen scene has a feed (resolve checks)");
-        let largest_radius_m = feed.classes.iter().map(|c| c.radius_m).fold(0.0, f64::max);
-        let sphere_r_max_m = largest_world_sphere_m(feed);
+        let feed = scene.feed.as_ref();
+        let classes = feed.map_or(&[][..], |f| &f.classes[..]);
+        let largest_radius_m = classes.iter().map(|c| c.radius_m).fold(0.0, f64::max);
+        let sphere_r_max_m = feed.map_or(0.0, largest_world_sphere_m);
+        let (box_min, box_max) = feed.map_or((DVec3::ZERO, DVec3::ZERO), |f| (f.box_min_m.into(), f.box_max_m.into()));
         Screen {
             frame,
-            plate,
             deck_wall,
-            feeder: Feeder::new(feed, scene.seed, 1),
-            material: feed.material as u16,
-            meta: HashMap::new(),
-            untouched: HashSet::new(),
-            terminated: HashSet::new(),
+            feeder: feed.map(|f| Feeder::new(f, scene.seed, first_id)),
+            material: feed.map_or(0, |f| f.material as u16),
             pending_add: Vec::new(),
             gravity_deck: frame.to_deck(world.config().gravity),
             pending_remove: Vec::new(),
@@ -192,20 +184,19 @@ impl Screen {
             sphere_r_max_m,
             cells_stale: false,
             membership_builds: u64::MAX,
-            box_min: DVec3::from(feed.box_min_m),
-            box_max: DVec3::from(feed.box_max_m),
+            box_min,
+            box_max,
             largest_radius_m,
-            balance: MassBalance::default(),
-            class_count: feed.classes.len(),
             escaped: None,
-            clumps: feed.classes.iter().map(|c| c.clumps.clone()).collect(),
-            class_sizes_mm: feed.classes.iter().map(|c| c.size_m * 1e3).collect(),
+            clumps: classes.iter().map(|c| c.clumps.clone()).collect(),
+            class_sizes_mm: classes.iter().map(|c| c.size_m * 1e3).collect(),
         }
     }
 
     /// Scheduled and fed counts of every feed stream at `t`.
     pub fn feed_streams(&self, t: f64) -> Vec<FeedStream> {
-        self.feeder
+        let Some(feeder) = &self.feeder else { return Vec::new() };
+        feeder
             .streams_at(t)
             .into_iter()
             .map(|(class, clump, scheduled_count, fed_count)| FeedStream {
@@ -222,14 +213,21 @@ impl Screen {
         &self.frame
     }
 
-    /// Particles fed and not terminated: in the world or about to join it.
-    pub fn on_deck_count(&self, world: &World) -> u64 {
-        (particles_of(world).count() - self.pending_remove.len() + self.pending_add.len()) as u64
+    /// Creates the particles due in the world's next step, registering them and emitting their
+    /// feed events; applies the pending insertions and removals once per batch.
+    pub fn feed(&mut self, world: &mut World, ledger: &mut Ledger, events: &mut Vec<Event>) {
+        let step = world.step_count() + 1;
+        let dt = world.config().dt;
+        let t = step as f64 * dt;
+        if self.feeder.is_some() {
+            self.create(world, ledger, step, t, events);
+        }
+        if step % APPLY_EVERY == 0 {
+            self.apply_changes(world, ledger, t);
+        }
     }
 
-    /// Creates the particles due at time `t` (step `step`), emitting their feed events; applies
-    /// the pending insertions and removals once per batch.
-    pub fn feed(&mut self, world: &mut World, step: u64, t: f64, events: &mut Vec<Event>) {
+    fn create(&mut self, world: &World, ledger: &mut Ledger, step: u64, t: f64, events: &mut Vec<Event>) {
         if world.neighbor_builds() != self.membership_builds || step % APPLY_EVERY == 0 {
             self.refresh_box_membership(world);
         } else if self.cells_stale {
@@ -247,9 +245,10 @@ impl Screen {
         // can differ from it in the last bit)
         let since = (step % APPLY_EVERY != 0 && step > 0).then(|| (step - 1) as f64 * world.config().dt);
         let clumps = &self.clumps;
+        let feeder = self.feeder.as_mut().expect("create is called with a feeder");
         // a clump is tested by its spheres (its bounding sphere only as a quick reject between
         // two new particles): a big flat clump fits where its bounding sphere would not
-        let created = self.feeder.feed(t, since, |c, new| {
+        let created = feeder.feed(t, since, |c, new| {
             let touches = |at: DVec3, n: &NewParticle| {
                 overlaps(c.position_m, c.radius_m, at, n.radius_m)
                     && shape_spheres(clumps, frame, c, c.position_m)
@@ -263,38 +262,20 @@ impl Screen {
         });
         for n in created {
             // the class size is every particle's sieve size: a sphere's diameter, and a clump is
-            // scaled to it (its bounding diameter is larger: 1.1 to 1.65x for the bundled templates)
+            // scaled to it (its bounding diameter is larger: 1.1 to 1.65x for the bundled
+            // templates); its reach is its radius, or a clump's bounding radius
             let size_mm = self.class_sizes_mm[n.class as usize];
-            events.push(Event {
-                time_s: t,
-                kind: EventKind::Feed,
-                particle_id: n.id,
-                size_class: n.class,
-                size_mm,
-                mass_kg: n.mass_kg,
-                position_m: n.position_m.to_array(),
-                velocity_m_s: n.velocity_m_s.to_array(),
-                lost_reason: None,
-            });
-            self.balance.fed_count += 1;
-            self.balance.fed_mass_kg += n.mass_kg;
-            self.meta.insert(n.id, ParticleMeta { class: n.class, size_mm, mass_kg: n.mass_kg });
-            self.untouched.insert(n.id);
+            events.push(ledger.feed(n.id, n.class, size_mm, n.mass_kg, n.radius_m, t, n.position_m, n.velocity_m_s));
             self.pending_add.push((n, t));
-        }
-        if step % APPLY_EVERY == 0 {
-            self.apply_changes(world, t);
         }
     }
 
     /// Inserts the created particles into the world and removes the terminated ones.
-    pub fn apply_changes(&mut self, world: &mut World, t: f64) {
+    pub fn apply_changes(&mut self, world: &mut World, ledger: &mut Ledger, t: f64) {
         if !self.pending_remove.is_empty() {
             world.remove_ids(&self.pending_remove);
             for id in self.pending_remove.drain(..) {
-                self.meta.remove(&id);
-                self.terminated.remove(&id);
-                self.untouched.remove(&id);
+                ledger.forget(id);
             }
         }
         for (n, t0) in self.pending_add.drain(..) {
@@ -353,8 +334,9 @@ impl Screen {
         }
     }
 
-    /// Detects the events of the step just done at time `t`.
-    pub fn detect(&mut self, world: &World, t: f64, events: &mut Vec<Event>) {
+    /// Records the first deck touches and judges the fates of the step the world just did.
+    pub fn detect(&mut self, world: &World, ledger: &mut Ledger, events: &mut Vec<Event>) {
+        let t = world.time();
         let p = world.particles();
         let b = world.bodies();
         let (ids, positions, velocities, body) = (p.ids(), p.positions(), p.velocities(), p.body_indices());
@@ -365,76 +347,28 @@ impl Screen {
                 continue;
             }
             let i = c.particle as usize;
-            if self.untouched.remove(&ids[i]) {
-                let (x, v) = match body[i] {
-                    NO_BODY => (positions[i], velocities[i]),
-                    k => (b.positions()[k as usize], b.velocities()[k as usize]),
-                };
-                events.push(self.event(EventKind::DeckContact, ids[i], x, v, t, None));
+            let (x, v) = match body[i] {
+                NO_BODY => (positions[i], velocities[i]),
+                k => (b.positions()[k as usize], b.velocities()[k as usize]),
+            };
+            if let Some(e) = ledger.touch(ids[i], t, self.frame.to_deck(x), self.frame.to_deck(v)) {
+                events.push(e);
             }
         }
-        let (length, width, thickness) = (self.plate.length_m, self.plate.width_m, self.plate.thickness_m);
+        // the plate where it is now, in the deck's mean frame
+        let plate_now = self.frame.to_deck(world.walls()[self.deck_wall].displacement());
         for (id, x, v) in particles_of(world) {
             let d = self.frame.to_deck(x);
-            let outcome = if d.x > length {
-                Some((EventKind::Discharge, None))
-            } else if d.z < -thickness {
-                if d.x >= 0.0 && d.y >= 0.0 && d.y <= width {
-                    Some((EventKind::Pass, None))
-                } else {
-                    Some((EventKind::Lost, Some(LostReason::BelowDeck)))
+            match ledger.judge(id, t, d, d - plate_now, self.frame.to_deck(v)) {
+                Ok(Some(event)) => {
+                    events.push(event);
+                    self.pending_remove.push(id);
                 }
-            } else if d.y < 0.0 || d.y > width || d.x < 0.0 {
-                Some((EventKind::Lost, Some(LostReason::OverWall)))
-            } else if d.z > DOMAIN_HEIGHT_M {
-                // Nothing throws rock 2 m above a screen deck: a numerical failure, not a fate.
-                if self.escaped.is_none() {
-                    self.escaped = Some(format!(
-                        "particle {id} left the domain at t = {t:.6e} s: {:.3} m above the deck (the domain ends at {DOMAIN_HEIGHT_M} m)",
-                        d.z
-                    ));
-                }
-                continue;
-            } else {
-                None
-            };
-            let Some((kind, reason)) = outcome else { continue };
-            if !self.terminated.insert(id) {
-                continue;
-            }
-            let event = self.event(kind, id, x, v, t, reason);
-            let mass = event.mass_kg;
-            match kind {
-                EventKind::Pass => {
-                    self.balance.passed_count += 1;
-                    self.balance.passed_mass_kg += mass;
-                }
-                EventKind::Discharge => {
-                    self.balance.discharged_count += 1;
-                    self.balance.discharged_mass_kg += mass;
-                }
-                _ => {
-                    self.balance.lost_count += 1;
-                    self.balance.lost_mass_kg += mass;
+                Ok(None) => {}
+                Err(why) => {
+                    self.escaped.get_or_insert(why);
                 }
             }
-            events.push(event);
-            self.pending_remove.push(id);
-        }
-    }
-
-    fn event(&self, kind: EventKind, id: u64, x: DVec3, v: DVec3, t: f64, reason: Option<LostReason>) -> Event {
-        let meta = self.meta[&id];
-        Event {
-            time_s: t,
-            kind,
-            particle_id: id,
-            size_class: meta.class,
-            size_mm: meta.size_mm,
-            mass_kg: meta.mass_kg,
-            position_m: self.frame.to_deck(x).to_array(),
-            velocity_m_s: self.frame.to_deck(v).to_array(),
-            lost_reason: reason,
         }
     }
 
@@ -444,48 +378,24 @@ impl Screen {
     }
 
     /// Mass on the deck now per size class (terminated particles excluded), kg.
-    pub fn hold_up_by_class(&self, world: &World) -> Vec<f64> {
-        let mut by_class = vec![0.0; self.class_count];
-        for (id, _, _) in particles_of(world) {
-            if self.terminated.contains(&id) {
-                continue;
-            }
-            if let Some(m) = self.meta.get(&id) {
-                by_class[m.class as usize] += m.mass_kg;
-            }
-        }
+    pub fn hold_up_by_class(&self, world: &World, ledger: &Ledger) -> Vec<f64> {
+        let mut by_class = ledger.hold_up_by_class(particles_of(world).map(|(id, _, _)| id));
         for (n, _) in &self.pending_add {
             by_class[n.class as usize] += n.mass_kg;
         }
         by_class
     }
 
-    /// The final balance, after [`Screen::apply_changes`]: every particle in the world is on the deck.
-    pub fn final_balance(&self, world: &World) -> MassBalance {
-        let mut b = self.balance;
-        b.on_deck_mass_kg = self.hold_up_by_class(world).iter().sum();
-        b.on_deck_count = self.on_deck_count(world);
-        b
+    /// The final balance, after [`Screen::apply_changes`]: every particle in the world without a
+    /// terminal event is on the deck.
+    pub fn final_balance(&self, world: &World, ledger: &Ledger) -> MassBalance {
+        ledger.final_balance(particles_of(world).map(|(id, _, _)| id))
     }
 
-    /// The screen's state for a checkpoint: feeder, particle records, pending changes, balance.
-    /// Sets and maps are written in id order, so the same state gives the same bytes.
+    /// The screen's state for a checkpoint: feeder, pending changes, the feed box's index.
     pub fn save(&self, e: &mut Encoder) {
-        self.feeder.save(e);
-        let mut meta: Vec<(&u64, &ParticleMeta)> = self.meta.iter().collect();
-        meta.sort_unstable_by_key(|(id, _)| **id);
-        e.len(meta.len());
-        for (id, m) in meta {
-            e.u64(*id);
-            e.u16(m.class);
-            e.f64(m.size_mm);
-            e.f64(m.mass_kg);
-        }
-        for set in [&self.untouched, &self.terminated] {
-            let mut ids: Vec<u64> = set.iter().copied().collect();
-            ids.sort_unstable();
-            e.len(ids.len());
-            ids.into_iter().for_each(|id| e.u64(id));
+        if let Some(f) = &self.feeder {
+            f.save(e);
         }
         e.len(self.pending_add.len());
         for (n, t0) in &self.pending_add {
@@ -506,28 +416,12 @@ impl Screen {
         e.len(self.near_box.len());
         self.near_box.iter().for_each(|&i| e.u64(i as u64));
         e.u64(self.membership_builds);
-        let b = &self.balance;
-        for n in [b.fed_count, b.passed_count, b.discharged_count, b.lost_count, b.on_deck_count] {
-            e.u64(n);
-        }
-        for m in [b.fed_mass_kg, b.passed_mass_kg, b.discharged_mass_kg, b.lost_mass_kg, b.on_deck_mass_kg] {
-            e.f64(m);
-        }
     }
 
     /// Restores what [`Screen::save`] wrote into a screen made from the same scene.
     pub fn restore(&mut self, d: &mut Decoder) -> Result<(), DecodeError> {
-        self.feeder.restore(d)?;
-        let n = d.len(26)?;
-        self.meta = HashMap::with_capacity(n);
-        for _ in 0..n {
-            let id = d.u64()?;
-            let meta = ParticleMeta { class: d.u16()?, size_mm: d.f64()?, mass_kg: d.f64()? };
-            self.meta.insert(id, meta);
-        }
-        for set in [&mut self.untouched, &mut self.terminated] {
-            let n = d.len(8)?;
-            *set = (0..n).map(|_| d.u64()).collect::<Result<_, _>>()?;
+        if let Some(f) = &mut self.feeder {
+            f.restore(d)?;
         }
         let n = d.len(8 + 2 + 2 + 4 * 8 + 6 * 8 + 3 * 8)?;
         self.pending_add = (0..n)
@@ -552,27 +446,7 @@ impl Screen {
         self.box_cells.clear();
         self.cells_stale = true;
         self.membership_builds = d.u64()?;
-        let b = &mut self.balance;
-        for n in
-            [&mut b.fed_count, &mut b.passed_count, &mut b.discharged_count, &mut b.lost_count, &mut b.on_deck_count]
-        {
-            *n = d.u64()?;
-        }
-        for m in [
-            &mut b.fed_mass_kg,
-            &mut b.passed_mass_kg,
-            &mut b.discharged_mass_kg,
-            &mut b.lost_mass_kg,
-            &mut b.on_deck_mass_kg,
-        ] {
-            *m = d.f64()?;
-        }
         Ok(())
-    }
-
-    /// Whether a particle of the world has not had its terminal event.
-    pub fn is_on_deck(&self, id: u64) -> bool {
-        !self.terminated.contains(&id)
     }
 }
 
@@ -636,6 +510,8 @@ fn free_flight(n: &NewParticle, elapsed: f64, gravity: DVec3) -> (DVec3, DVec3) 
 
 #[cfg(test)]
 mod tests {
+    use std::collections::HashSet;
+
     use super::*;
     use rand::{RngExt, SeedableRng};
     use rand_chacha::ChaCha8Rng;

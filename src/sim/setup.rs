@@ -84,12 +84,17 @@ pub fn world(scene: &Scene, smallest_radius_m: f64) -> World {
     }
     if let Some(initial) = &scene.particles {
         let t = &initial.data;
+        // a charge on a deck is given in the deck frame
+        let to_world = |v: [f64; 3]| match &scene.deck {
+            Some(deck) => crate::sim::screen::DeckFrame::new(deck.incline_rad).to_world(DVec3::from(v)),
+            None => DVec3::from(v),
+        };
         let inits: Vec<ParticleInit> = (0..t.id.len())
             .map(|i| ParticleInit {
                 id: t.id[i],
-                position: DVec3::from(t.position_m[i]),
-                velocity: DVec3::from(t.velocity_m_s[i]),
-                omega: DVec3::from(t.angular_velocity_rad_s[i]),
+                position: to_world(t.position_m[i]),
+                velocity: to_world(t.velocity_m_s[i]),
+                omega: to_world(t.angular_velocity_rad_s[i]),
                 radius: t.radius_m[i],
                 material: initial.material as u16,
             })

@@ -1,6 +1,7 @@
-# Bad: a panel of zero thickness.
-# expect: :37:17: deck.thickness_mm
-# expect: expected a panel thickness > 0
+# Bad: tapered openings that meet at the bottom face (10 mm holes at a 30 mm pitch: 10 mm of
+# land to the panel edge; 30 mm thick: at most atan(10/30) = 18.43 degrees).
+# expect: :42:16: deck.apertures.taper_deg
+# expect: expected at most 18.43 degrees
 name: small-screen
 seed: 7
 time:
@@ -34,10 +35,11 @@ deck:
   panels_across: 1
   panel_length_mm: 150
   panel_width_mm: 150
-  thickness_mm: 0
+  thickness_mm: 30
   apertures:
     shape: square
     width_mm: 10
+    taper_deg: 20
     layout:
       count: {along: 5, across: 5}
   side_walls: {height_mm: 100}

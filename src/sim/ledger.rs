@@ -1,0 +1,403 @@
+//! The run's ledger: one record per particle (class, sieve size, mass, reach, feed time, first
+//! touch of the deck, fate), the judgement of every fate against the moving deck, and the mass
+//! balance. Whatever enters the run (fed, or charged from a particle file) is registered here
+//! with a feed event, and leaves it with exactly one terminal event or stays on the deck.
+//!
+//! # The fates (docs/fates.md)
+//! Positions are in the deck frame at its mean position; the plate moves about it by the
+//! vibration, at most `stroke` along each axis (|A d_k|, A the amplitude, d the unit stroke in
+//! deck axes). A particle's reach `r` is its radius (a clump's: its bounding radius).
+//! - It went *through* the plate once its centre was below the plate's top face, where the plate
+//!   is at that instant, inside the plate's outline: there the plate is solid or open, and a
+//!   centre cannot be inside the solid, so it is in (or below) an aperture.
+//! - It can no longer touch the plate when its centre is below the lowest reach of the underside
+//!   by more than `r` (z < -thickness - stroke_z - r), or beyond the farthest reach of the
+//!   discharge end by more than `r` (x > length + stroke_x + r).
+//! - **pass**: through the plate, and it can no longer touch it;
+//! - **discharge**: not through the plate, beyond the end's reach, or below the underside's reach
+//!   past the end (x > length);
+//! - **lost**: below the underside's reach elsewhere (`below_deck`), or beyond the farthest reach
+//!   of a side wall or the back wall by more than `r` (`over_wall`).
+//!
+//! A particle resting on the plate therefore never passes, whatever the plate's thickness: its
+//! centre is at least `r` minus the overlap above the top face, wherever the plate is.
+
+use std::collections::HashMap;
+
+use dem::DVec3;
+
+use crate::checkpoint::codec::{DecodeError, Decoder, Encoder};
+use crate::output::manifest::MassBalance;
+use crate::output::rows::{Event, EventKind, LostReason};
+
+/// A particle whose centre is this far above the deck (deck frame z) has left the domain, m.
+pub const DOMAIN_HEIGHT_M: f64 = 2.0;
+
+/// Where the plate is and how far the vibration moves it, in the deck's mean frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DeckReach {
+    pub length_m: f64,
+    pub width_m: f64,
+    pub thickness_m: f64,
+    /// Peak displacement of the plate along each deck axis, m (>= 0).
+    pub stroke_m: DVec3,
+}
+
+/// What the ledger knows of a particle beyond its physics.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Record {
+    pub class: u16,
+    /// Sieve size (the class size), mm.
+    pub size_mm: f64,
+    pub mass_kg: f64,
+    /// Radius, or a clump's bounding radius: how far it reaches from its centre, m.
+    pub reach_m: f64,
+    pub fed_s: f64,
+    /// First touch of the plate, s.
+    pub touched_s: Option<f64>,
+    /// Whether its centre has been below the plate's top face inside the plate's outline.
+    pub through: bool,
+    pub fate: Option<EventKind>,
+}
+
+/// The judgement of one step for one particle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Verdict {
+    OnDeck,
+    Fate(EventKind, Option<LostReason>),
+    /// Far above the deck: nothing throws rock there, a numerical failure, not a fate.
+    Escaped,
+}
+
+impl DeckReach {
+    /// The fate of a particle at deck-frame centre `d` (mean frame), `p` the same centre relative
+    /// to the plate where it is now, reach `r`, `through` as recorded before this step.
+    pub fn judge(&self, d: DVec3, p: DVec3, r: f64, through: &mut bool) -> Verdict {
+        let (l, w, s) = (self.length_m, self.width_m, self.stroke_m);
+        if !*through && p.z < 0.0 && p.x >= 0.0 && p.x <= l && p.y >= 0.0 && p.y <= w {
+            *through = true;
+        }
+        let clear_below = d.z < -self.thickness_m - s.z - r;
+        let clear_beyond = d.x > l + s.x + r;
+        let outcome = if *through {
+            (clear_below || clear_beyond).then_some((EventKind::Pass, None))
+        } else if clear_beyond || (clear_below && d.x > l) {
+            Some((EventKind::Discharge, None))
+        } else if clear_below {
+            Some((EventKind::Lost, Some(LostReason::BelowDeck)))
+        } else if d.x < -s.x - r || d.y < -s.y - r || d.y > w + s.y + r {
+            Some((EventKind::Lost, Some(LostReason::OverWall)))
+        } else if d.z > DOMAIN_HEIGHT_M {
+            return Verdict::Escaped;
+        } else {
+            None
+        };
+        outcome.map_or(Verdict::OnDeck, |(kind, reason)| Verdict::Fate(kind, reason))
+    }
+}
+
+/// The records, the judgement and the balance of a run.
+#[derive(Debug, Default)]
+pub struct Ledger {
+    records: HashMap<u64, Record>,
+    pub balance: MassBalance,
+    class_count: usize,
+    reach: Option<DeckReach>,
+}
+
+impl Ledger {
+    /// A ledger for `class_count` size classes; `reach` for a scene with a deck (fates are judged).
+    pub fn new(class_count: usize, reach: Option<DeckReach>) -> Ledger {
+        Ledger { records: HashMap::new(), balance: MassBalance::default(), class_count: class_count.max(1), reach }
+    }
+
+    pub fn record(&self, id: u64) -> Option<&Record> {
+        self.records.get(&id)
+    }
+
+    /// Registers a particle entering the run at `t` and returns its feed event (position and
+    /// velocity in the frame events use).
+    #[allow(clippy::too_many_arguments)]
+    pub fn feed(
+        &mut self,
+        id: u64,
+        class: u16,
+        size_mm: f64,
+        mass_kg: f64,
+        reach_m: f64,
+        t: f64,
+        x: DVec3,
+        v: DVec3,
+    ) -> Event {
+        let record = Record { class, size_mm, mass_kg, reach_m, fed_s: t, touched_s: None, through: false, fate: None };
+        let previous = self.records.insert(id, record);
+        debug_assert!(previous.is_none(), "particle {id} registered twice");
+        self.balance.fed_count += 1;
+        self.balance.fed_mass_kg += mass_kg;
+        event(&record, EventKind::Feed, id, t, x, v, None)
+    }
+
+    /// The first touch of the plate: an event the first time only.
+    pub fn touch(&mut self, id: u64, t: f64, x: DVec3, v: DVec3) -> Option<Event> {
+        let record = self.records.get_mut(&id)?;
+        if record.touched_s.is_some() {
+            return None;
+        }
+        record.touched_s = Some(t);
+        Some(event(record, EventKind::DeckContact, id, t, x, v, None))
+    }
+
+    /// Judges particle `id` at mean-frame centre `d` (`p` relative to the plate now) at `t`:
+    /// its terminal event the step it reaches its fate, `Err(message)` when it escaped.
+    pub fn judge(&mut self, id: u64, t: f64, d: DVec3, p: DVec3, v: DVec3) -> Result<Option<Event>, String> {
+        let Some(reach) = self.reach else { return Ok(None) };
+        let Some(record) = self.records.get_mut(&id) else { return Ok(None) };
+        if record.fate.is_some() {
+            return Ok(None);
+        }
+        let (kind, reason) = match reach.judge(d, p, record.reach_m, &mut record.through) {
+            Verdict::OnDeck => return Ok(None),
+            Verdict::Escaped => {
+                return Err(format!(
+                    "particle {id} left the domain at t = {t:.6e} s: {:.3} m above the deck (the domain ends at {DOMAIN_HEIGHT_M} m)",
+                    d.z
+                ));
+            }
+            Verdict::Fate(kind, reason) => (kind, reason),
+        };
+        record.fate = Some(kind);
+        let b = &mut self.balance;
+        let (count, mass) = match kind {
+            EventKind::Pass => (&mut b.passed_count, &mut b.passed_mass_kg),
+            EventKind::Discharge => (&mut b.discharged_count, &mut b.discharged_mass_kg),
+            _ => (&mut b.lost_count, &mut b.lost_mass_kg),
+        };
+        *count += 1;
+        *mass += record.mass_kg;
+        Ok(Some(event(record, kind, id, t, d, v, reason)))
+    }
+
+    /// Whether a registered particle has had no terminal event (unknown ids are on the deck:
+    /// scenes without a deck have no fates).
+    pub fn is_on_deck(&self, id: u64) -> bool {
+        self.records.get(&id).is_none_or(|r| r.fate.is_none())
+    }
+
+    /// Forgets a particle that has left the world.
+    pub fn forget(&mut self, id: u64) {
+        self.records.remove(&id);
+    }
+
+    pub fn class_of(&self, id: u64) -> u16 {
+        self.records.get(&id).map_or(0, |r| r.class)
+    }
+
+    /// Mass per size class of the particles `ids` that have no terminal event, kg.
+    pub fn hold_up_by_class(&self, ids: impl Iterator<Item = u64>) -> Vec<f64> {
+        let mut by_class = vec![0.0; self.class_count];
+        for r in ids.filter_map(|id| self.records.get(&id)).filter(|r| r.fate.is_none()) {
+            by_class[r.class as usize] += r.mass_kg;
+        }
+        by_class
+    }
+
+    /// The balance with the particles `ids` (those without a terminal event) on the deck.
+    pub fn final_balance(&self, ids: impl Iterator<Item = u64>) -> MassBalance {
+        let mut b = self.balance;
+        let (mut count, mut mass) = (0, 0.0);
+        for r in ids.filter_map(|id| self.records.get(&id)).filter(|r| r.fate.is_none()) {
+            count += 1;
+            mass += r.mass_kg;
+        }
+        b.on_deck_count = count;
+        b.on_deck_mass_kg = mass;
+        b
+    }
+
+    /// The ledger's state for a checkpoint, records in id order (the same state, the same bytes).
+    pub fn save(&self, e: &mut Encoder) {
+        let mut records: Vec<(&u64, &Record)> = self.records.iter().collect();
+        records.sort_unstable_by_key(|(id, _)| **id);
+        e.len(records.len());
+        for (id, r) in records {
+            e.u64(*id);
+            e.u16(r.class);
+            e.f64(r.size_mm);
+            e.f64(r.mass_kg);
+            e.f64(r.reach_m);
+            e.f64(r.fed_s);
+            e.f64(r.touched_s.unwrap_or(f64::NAN));
+            e.u8(u8::from(r.through));
+            e.u8(r.fate.map_or(u8::MAX, |k| k as u8));
+        }
+        let b = &self.balance;
+        for n in [b.fed_count, b.passed_count, b.discharged_count, b.lost_count, b.on_deck_count] {
+            e.u64(n);
+        }
+        for m in [b.fed_mass_kg, b.passed_mass_kg, b.discharged_mass_kg, b.lost_mass_kg, b.on_deck_mass_kg] {
+            e.f64(m);
+        }
+    }
+
+    /// Restores what [`Ledger::save`] wrote into a ledger made from the same scene.
+    pub fn restore(&mut self, d: &mut Decoder) -> Result<(), DecodeError> {
+        let n = d.len(8 + 2 + 5 * 8 + 2)?;
+        self.records = HashMap::with_capacity(n);
+        for _ in 0..n {
+            let id = d.u64()?;
+            let (class, size_mm, mass_kg, reach_m, fed_s) = (d.u16()?, d.f64()?, d.f64()?, d.f64()?, d.f64()?);
+            let touched_s = Some(d.f64()?).filter(|t| !t.is_nan());
+            let through = d.u8()? != 0;
+            let fate = match d.u8()? {
+                2 => Some(EventKind::Pass),
+                3 => Some(EventKind::Discharge),
+                4 => Some(EventKind::Lost),
+                _ => None,
+            };
+            self.records.insert(id, Record { class, size_mm, mass_kg, reach_m, fed_s, touched_s, through, fate });
+        }
+        let b = &mut self.balance;
+        for n in
+            [&mut b.fed_count, &mut b.passed_count, &mut b.discharged_count, &mut b.lost_count, &mut b.on_deck_count]
+        {
+            *n = d.u64()?;
+        }
+        for m in [
+            &mut b.fed_mass_kg,
+            &mut b.passed_mass_kg,
+            &mut b.discharged_mass_kg,
+            &mut b.lost_mass_kg,
+            &mut b.on_deck_mass_kg,
+        ] {
+            *m = d.f64()?;
+        }
+        Ok(())
+    }
+}
+
+fn event(r: &Record, kind: EventKind, id: u64, t: f64, x: DVec3, v: DVec3, reason: Option<LostReason>) -> Event {
+    Event {
+        time_s: t,
+        kind,
+        particle_id: id,
+        size_class: r.class,
+        size_mm: r.size_mm,
+        mass_kg: r.mass_kg,
+        position_m: x.to_array(),
+        velocity_m_s: v.to_array(),
+        lost_reason: reason,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The study's deck: 900 x 300 mm, 4 mm at 25 Hz along 105 degrees to the deck: peak
+    /// displacement 3.86 mm normal to the deck and 1.04 mm along it.
+    fn reach(thickness_m: f64) -> DeckReach {
+        let b = 105f64.to_radians();
+        DeckReach {
+            length_m: 0.9,
+            width_m: 0.3,
+            thickness_m,
+            stroke_m: DVec3::new(0.004 * b.cos().abs(), 0.0, 0.004 * b.sin()),
+        }
+    }
+
+    /// A 2.8 mm sphere resting on the land at the bottom of the stroke (its centre r less a
+    /// micrometre of overlap above the plate, the plate 3.86 mm below its mean position) never
+    /// passes, on a sheet, a 0.5 mm and a 10 mm plate: the old criterion (d.z < -thickness)
+    /// passed it on the first two.
+    #[test]
+    fn a_particle_resting_on_the_plate_never_passes() {
+        for t in [0.0, 0.5e-3, 10e-3] {
+            let k = reach(t);
+            let r = 1.4e-3;
+            let plate = DVec3::new(0.3, 0.15, -k.stroke_m.z);
+            let p = DVec3::new(0.0, 0.0, r - 1e-6);
+            let mut through = false;
+            assert_eq!(k.judge(plate + p, p, r, &mut through), Verdict::OnDeck, "thickness {t}");
+            assert!(!through);
+            let old_criterion_passes = plate.z + p.z < -t;
+            assert_eq!(old_criterion_passes, t < 1e-3, "thickness {t}");
+        }
+    }
+
+    /// Through an aperture: it passes once clear of the underside's lowest reach, not before;
+    /// past the discharge end it is discharged, also when it drops below the deck's level there;
+    /// having gone through an aperture near the end it passes even if it drifts past the end.
+    #[test]
+    fn fates_follow_the_reach_of_the_plate() {
+        let k = reach(0.010);
+        let r = 2e-3;
+        let lowest = -0.010 - k.stroke_m.z - r;
+        let mut through = false;
+        // in an aperture, level with the walls
+        assert_eq!(
+            k.judge(DVec3::new(0.3, 0.1, -0.005), DVec3::new(0.3, 0.1, -0.006), r, &mut through),
+            Verdict::OnDeck
+        );
+        assert!(through);
+        let below = |z: f64| DVec3::new(0.3, 0.1, z);
+        assert_eq!(k.judge(below(lowest + 1e-6), below(lowest), r, &mut through), Verdict::OnDeck);
+        assert_eq!(k.judge(below(lowest - 1e-6), below(lowest), r, &mut through), Verdict::Fate(EventKind::Pass, None));
+        // over the end
+        let mut over = false;
+        let end = 0.9 + k.stroke_m.x + r;
+        let at = |x: f64, z: f64| DVec3::new(x, 0.1, z);
+        assert_eq!(k.judge(at(end - 1e-6, 0.002), at(end, 0.0), r, &mut over), Verdict::OnDeck);
+        assert_eq!(
+            k.judge(at(end + 1e-6, 0.002), at(end, 0.0), r, &mut over),
+            Verdict::Fate(EventKind::Discharge, None)
+        );
+        assert_eq!(
+            k.judge(at(0.901, lowest - 1e-3), at(0.901, 0.0), r, &mut over),
+            Verdict::Fate(EventKind::Discharge, None)
+        );
+        assert!(!over);
+        // through the last aperture, then past the end before clearing the underside's reach
+        let mut late = true;
+        assert_eq!(
+            k.judge(at(end + 1e-6, -0.012), at(end, -0.012), r, &mut late),
+            Verdict::Fate(EventKind::Pass, None)
+        );
+        // over the side walls and the back wall, by more than the reach
+        let mut side = false;
+        let y = -k.stroke_m.y - r - 1e-6;
+        assert_eq!(
+            k.judge(DVec3::new(0.3, y, 0.05), DVec3::new(0.3, y, 0.05), r, &mut side),
+            Verdict::Fate(EventKind::Lost, Some(LostReason::OverWall))
+        );
+        let x = -k.stroke_m.x - r - 1e-6;
+        assert_eq!(
+            k.judge(DVec3::new(x, 0.1, 0.05), DVec3::new(x, 0.1, 0.05), r, &mut side),
+            Verdict::Fate(EventKind::Lost, Some(LostReason::OverWall))
+        );
+        assert_eq!(
+            k.judge(DVec3::new(-0.05, 0.1, -0.1), DVec3::new(-0.05, 0.1, -0.1), r, &mut side),
+            Verdict::Fate(EventKind::Lost, Some(LostReason::BelowDeck))
+        );
+        assert_eq!(k.judge(DVec3::new(0.3, 0.1, 2.5), DVec3::new(0.3, 0.1, 2.5), r, &mut side), Verdict::Escaped);
+    }
+
+    #[test]
+    fn the_ledger_round_trips_a_checkpoint() {
+        let mut l = Ledger::new(3, Some(reach(0.01)));
+        l.feed(7, 2, 4.7, 1e-4, 2.35e-3, 0.5, DVec3::ZERO, DVec3::ZERO);
+        l.feed(9, 0, 9.5, 1e-3, 4.75e-3, 0.6, DVec3::ZERO, DVec3::ZERO);
+        assert!(l.touch(7, 0.7, DVec3::ZERO, DVec3::ZERO).is_some());
+        assert!(l.touch(7, 0.8, DVec3::ZERO, DVec3::ZERO).is_none());
+        let e = l.judge(9, 0.9, DVec3::new(2.0, 0.1, 0.0), DVec3::new(2.0, 0.1, 0.0), DVec3::X).unwrap().unwrap();
+        assert_eq!(e.kind, EventKind::Discharge);
+        let mut enc = Encoder::default();
+        l.save(&mut enc);
+        let mut back = Ledger::new(3, Some(reach(0.01)));
+        let mut d = Decoder::new(&enc.bytes);
+        back.restore(&mut d).unwrap();
+        d.finish().unwrap();
+        assert_eq!(back.records, l.records);
+        assert_eq!(back.balance, l.balance);
+        assert_eq!(back.final_balance([7, 9].into_iter()).on_deck_count, 1);
+    }
+}
