@@ -106,6 +106,16 @@ pub struct DeckReport {
     pub aperture_count: u64,
     pub smallest_opening_mm: f64,
     pub open_area_percent: f64,
+    /// 0 for a sheet.
+    pub thickness_mm: f64,
+    /// The largest relief angle of the aperture walls, degrees (0: straight walls).
+    pub largest_taper_deg: f64,
+    /// The smallest opening at the bottom face, where tapered openings are widest, mm.
+    pub smallest_bottom_opening_mm: f64,
+    /// How far the plate reaches from its mean position along the deck and normal to it (the
+    /// peak displacement), which the fates are judged against, mm.
+    pub stroke_along_mm: f64,
+    pub stroke_normal_mm: f64,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -189,6 +199,16 @@ pub fn report(scene: &Scene) -> Report {
         panels: d.panels_along * d.panels_across,
         aperture_count: d.aperture_count(),
         smallest_opening_mm: d.smallest_opening_m() * 1e3,
+        thickness_mm: d.thickness_m * 1e3,
+        largest_taper_deg: d.panels.iter().map(|p| p.taper_rad.to_degrees()).fold(0.0, f64::max),
+        smallest_bottom_opening_mm: d
+            .panels
+            .iter()
+            .map(|p| p.opening_along_m.min(p.opening_across_m) + 2.0 * p.bottom_widening_m(d.thickness_m))
+            .fold(f64::INFINITY, f64::min)
+            * 1e3,
+        stroke_along_mm: crate::sim::screen::deck_reach(d, scene.vibration.as_ref()).stroke_m.x * 1e3,
+        stroke_normal_mm: crate::sim::screen::deck_reach(d, scene.vibration.as_ref()).stroke_m.z * 1e3,
         open_area_percent: d.open_area_fraction() * 100.0,
     });
     let vibration = scene.vibration.as_ref().map(|v| {
@@ -440,6 +460,22 @@ pub fn render_text(r: &Report) -> String {
         let _ = writeln!(s, "\ndeck: {:.3} x {:.3} m, {} panels", d.length_m, d.width_m, d.panels);
         let _ = writeln!(s, "  apertures: {} (smallest opening {:.2} mm)", d.aperture_count, d.smallest_opening_mm);
         let _ = writeln!(s, "  open area: {:.2} %", d.open_area_percent);
+        let profile = if d.thickness_mm == 0.0 {
+            "a sheet (no aperture walls)".to_string()
+        } else if d.largest_taper_deg > 0.0 {
+            format!(
+                "{} mm plate, walls tapered up to {:.1} deg (smallest opening at the bottom face {:.2} mm)",
+                d.thickness_mm, d.largest_taper_deg, d.smallest_bottom_opening_mm
+            )
+        } else {
+            format!("{} mm plate, straight aperture walls", d.thickness_mm)
+        };
+        let _ = writeln!(s, "  profile: {profile}");
+        let _ = writeln!(
+            s,
+            "  fates judged against the plate's reach: {:.2} mm along the deck, {:.2} mm normal to it",
+            d.stroke_along_mm, d.stroke_normal_mm
+        );
     }
     if let Some(v) = &r.vibration {
         let _ = writeln!(

@@ -368,8 +368,13 @@ mod tests {
     /// One 150 x 150 mm panel, 10 mm thick, 5 x 5 square 10 mm holes (pitch 30 mm, first centre
     /// at 15 mm): hole (0,0) spans x, y in [10, 20] mm.
     fn plate() -> Plate {
-        let lattice =
+        profiled_plate(0.010, 0.0)
+    }
+
+    fn profiled_plate(thickness_m: f64, taper_deg: f64) -> Plate {
+        let mut lattice =
             ApertureLattice::from_count(ApertureShape::Square, (0.010, 0.010), (0.150, 0.150), (5, 5), None).unwrap();
+        lattice.taper_rad = taper_deg.to_radians();
         let deck = Deck {
             material: 0,
             incline_rad: 0.0,
@@ -377,7 +382,7 @@ mod tests {
             panels_across: 1,
             panel_length_m: 0.150,
             panel_width_m: 0.150,
-            thickness_m: 0.010,
+            thickness_m,
             panels: vec![lattice.clone(), lattice],
             side_wall_height_m: 0.1,
             back_wall_height_m: 0.1,
@@ -519,5 +524,128 @@ mod tests {
         assert_eq!(k.len(), 2, "{k:?}");
         assert_eq!(k[0].normal, DVec3::NEG_Y);
         assert_eq!(k[1].normal, DVec3::X);
+    }
+
+    /// The plate's surface near hole (0, 0) as points: the top face, the four walls, the bottom
+    /// face, every `step` (the closest point of the solid to a centre is within step / sqrt 2 of
+    /// one of them).
+    fn surface_samples(p: &Plate, step: f64) -> Vec<DVec3> {
+        let t = p.thickness_m;
+        let k = p.panels[0].taper_rad.tan();
+        let (x0, x1, y0, y1) = (0.010, 0.020, 0.010, 0.020);
+        let n = (0.030 / step) as i32;
+        let mut out = Vec::new();
+        let grid = |i: i32| i as f64 * step;
+        for i in 0..=n {
+            for j in 0..=n {
+                let (x, y) = (grid(i), grid(j));
+                if !(x > x0 && x < x1 && y > y0 && y < y1) {
+                    out.push(DVec3::new(x, y, 0.0));
+                }
+                let w = k * t;
+                if !(x > x0 - w && x < x1 + w && y > y0 - w && y < y1 + w) {
+                    out.push(DVec3::new(x, y, -t));
+                }
+            }
+        }
+        let depths = (t / step).ceil() as i32;
+        for m in 0..=depths {
+            let s = t * m as f64 / depths.max(1) as f64;
+            let w = k * s;
+            let along = ((x1 - x0 + 2.0 * w) / step).ceil() as i32;
+            for a in 0..=along {
+                let u = -w + (x1 - x0 + 2.0 * w) * a as f64 / along as f64;
+                out.push(DVec3::new(x0 - w, y0 + u, -s));
+                out.push(DVec3::new(x1 + w, y0 + u, -s));
+                out.push(DVec3::new(x0 + u, y0 - w, -s));
+                out.push(DVec3::new(x0 + u, y1 + w, -s));
+            }
+        }
+        out
+    }
+
+    /// Against brute force: for centres in and around hole (0, 0) of a tapered plate (and a
+    /// straight one, and a sheet), the deepest contact is at the distance of the closest point
+    /// of the sampled surface (to within the sampling error), and a centre that finds no contact
+    /// is at least its radius from every sample. A wrong Voronoi region (a wall taken for a rim,
+    /// a bottom face where the tapered opening is) fails this.
+    #[test]
+    fn contacts_find_the_closest_point_of_a_tapered_plate() {
+        let step = 1e-4;
+        let mut rng = 12345u64;
+        let mut uniform = || {
+            rng = rng.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (rng >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for (t, taper) in [(0.010, 10.0), (0.010, 0.0), (0.0, 0.0), (0.006, 25.0)] {
+            let p = profiled_plate(t, taper);
+            let samples = surface_samples(&p, step);
+            let (mut checked, mut touching) = (0, 0);
+            while checked < 400 {
+                let c = DVec3::new(
+                    0.006 + 0.018 * uniform(),
+                    0.006 + 0.018 * uniform(),
+                    -t - 0.004 + (t + 0.008) * uniform(),
+                );
+                // only centres outside the solid: in the hole's column, or above/below the plate
+                let inside_solid = c.z < 0.0 && c.z > -t && p.hole_around(c).is_none();
+                if inside_solid {
+                    continue;
+                }
+                checked += 1;
+                let r = 0.003;
+                let nearest = samples.iter().map(|q| (c - *q).length()).fold(f64::INFINITY, f64::min);
+                let found = contacts(&p, c, r);
+                let deepest = found.iter().map(|k| r - k.overlap).fold(f64::INFINITY, f64::min);
+                if found.is_empty() {
+                    assert!(
+                        nearest > r - step,
+                        "t {t}, taper {taper}: {c:?} has the surface at {nearest} but no contact"
+                    );
+                } else {
+                    touching += 1;
+                    assert!(
+                        (deepest - nearest).abs() < step,
+                        "t {t}, taper {taper}: {c:?} deepest {deepest} vs {nearest}"
+                    );
+                    for k in &found {
+                        assert!((k.normal.length() - 1.0).abs() < 1e-12);
+                        assert!(((c - k.point).length() - (r - k.overlap)).abs() < 1e-12);
+                    }
+                }
+            }
+            assert!(touching > 100, "t {t}, taper {taper}: {touching} of {checked} touch");
+        }
+    }
+
+    /// A sphere pressed against a tapered wall and moved down it, from above the top rim to below
+    /// the bottom rim at a fixed distance from the top rim's line: the contact vector (normal
+    /// times overlap) never jumps, and on the wall the overlap is r - (n + k |z|) / sqrt(1 + k^2).
+    #[test]
+    fn overlap_and_normal_are_continuous_down_a_tapered_wall() {
+        let p = profiled_plate(0.010, 5.0);
+        let k = 5f64.to_radians().tan();
+        let (r, n) = (0.004, 0.0015);
+        let mut previous: Option<DVec3> = None;
+        for i in 0..=4000 {
+            let z = 0.003 - i as f64 * 5e-6; // down to -17 mm
+            let c = DVec3::new(0.010 + n, 0.015, z);
+            let found = contacts(&p, c, r);
+            let wall: Vec<_> = found.iter().filter(|c| c.feature >> 56 != kind::TOP_FACE).collect();
+            assert!(wall.len() <= 1, "z = {z}: {found:?}");
+            let now = wall.first().map_or(DVec3::ZERO, |c| c.normal * c.overlap);
+            if let Some(prev) = previous {
+                assert!((now - prev).length() < 1e-5, "z = {z}: jump {}", (now - prev).length());
+            }
+            if z < -0.001 && z > -0.009 {
+                let expected = r - (n - k * z) / (1.0 + k * k).sqrt();
+                assert_eq!(wall.len(), usize::from(expected > 0.0), "z = {z}");
+                if let Some(c) = wall.first() {
+                    assert_eq!(c.feature >> 56, kind::HOLE_WALL);
+                    assert!((c.overlap - expected).abs() < 1e-12, "z = {z}: {} vs {expected}", c.overlap);
+                }
+            }
+            previous = Some(now);
+        }
     }
 }

@@ -145,7 +145,12 @@ pub fn states() -> Vec<Column> {
             "outputs.states.columns has angular_velocity",
         ),
         when(
-            col("size_class", Kind::U16, "", "index into the feed size classes (0 for particles from a file)"),
+            col(
+                "size_class",
+                Kind::U16,
+                "",
+                "index into the size classes (0 for particles from a file in a scene without a deck)",
+            ),
             "outputs.states.columns has size",
         ),
         when(

@@ -44,6 +44,7 @@ pub fn execute(plan: &Plan) -> Result<Summary, Error> {
             Kind::ResidenceTime { events, window, histogram_bin_s } => {
                 ctx.window(window).and_then(|w| steps::residence_time::run(&ctx, events, w, *histogram_bin_s))
             }
+            Kind::Passage { events, bin_s } => steps::passage::run(&ctx, events, *bin_s),
             Kind::Sql { query } => steps::sql::run(&ctx, query, &step.reads),
         };
         let mut result = result.map_err(|e| run_err(&what, e))?;

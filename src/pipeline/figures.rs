@@ -1,6 +1,7 @@
 //! Figures with plotters, as PNG (text drawn with the shipped DejaVu Sans, registered once)
 //! and SVG: the partition curve with its d25/d50/d75 marks, residence times per class and
-//! stream, and the mass rates over time with the steady window shaded.
+//! stream, the mass rates over time with the steady window shaded, and the passage curves of a
+//! batch test with their first-order fits.
 
 use std::path::PathBuf;
 use std::sync::Once;
@@ -59,7 +60,28 @@ enum Data {
     Partition(PartitionData),
     Residence(ResidenceData),
     Rates(RatesData),
+    Passage(PassageData),
 }
+
+struct PassageData {
+    /// Per class: size mm, rate constant (1/s) and its se, and (t, passed fraction, first-order
+    /// fraction) points.
+    classes: Vec<(f64, Option<f64>, Option<f64>, Vec<(f64, f64, Option<f64>)>)>,
+}
+
+/// One colour per size class (the ten of matplotlib's tab10).
+const CLASS_COLOURS: [RGBColor; 10] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+];
 
 struct PartitionData {
     points: Vec<(f64, f64, Option<f64>)>,
@@ -126,6 +148,7 @@ fn default_title(kind: &FigureKind, plan: &Plan) -> String {
         FigureKind::PartitionCurve { .. } => format!("Partition curve, run {run}"),
         FigureKind::ResidenceTime { .. } => format!("Residence time on the deck, run {run}"),
         FigureKind::MassRates { .. } => format!("Mass rates and hold-up, run {run}"),
+        FigureKind::PassageCurve { .. } => format!("Cumulative passage per size class, run {run}"),
     }
 }
 
@@ -211,6 +234,35 @@ fn collect(ctx: &Ctx, kind: &FigureKind) -> PolarsResult<Data> {
             let bin_s = r.info.get("bin_s").and_then(|v| v.as_f64()).unwrap_or(1.0);
             Data::Rates(RatesData { bins, bin_s, window: r.window.map(|w| (w.start_s, w.end_s)) })
         }
+        FigureKind::PassageCurve { passage } => {
+            let r = ctx.result(passage);
+            let curve = r.table(passage).expect("a passage table");
+            let rates = r.table(&format!("{passage}_rates")).expect("a passage rates table");
+            let (size, t, f, fit) = (
+                f64_values(curve, "size_mm")?,
+                f64_values(curve, "time_s")?,
+                f64_values(curve, "passed_fraction")?,
+                f64_values(curve, "first_order_fraction")?,
+            );
+            let (rate_size, k, k_se) = (
+                f64_values(rates, "size_mm")?,
+                f64_values(rates, "rate_constant_1_s")?,
+                f64_values(rates, "rate_constant_1_s_se")?,
+            );
+            let mut classes = Vec::new();
+            for i in 0..rates.height() {
+                let Some(s) = rate_size[i] else { continue };
+                let points: Vec<(f64, f64, Option<f64>)> = (0..curve.height())
+                    .filter(|&j| size[j] == Some(s))
+                    .filter_map(|j| Some((t[j]?, f[j]?, fit[j])))
+                    .collect();
+                if !points.is_empty() {
+                    classes.push((s, k[i], k_se[i], points));
+                }
+            }
+            classes.sort_by(|a, b| a.0.total_cmp(&b.0));
+            Data::Passage(PassageData { classes })
+        }
     })
 }
 
@@ -220,6 +272,7 @@ fn render<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, data: &Data, title:
         Data::Partition(d) => partition(root, d, title),
         Data::Residence(d) => residence(root, d, title),
         Data::Rates(d) => rates(root, d, title),
+        Data::Passage(d) => passage(root, d, title),
     }
 }
 
@@ -371,6 +424,56 @@ fn residence<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &ResidenceDat
             .map_err(err)?;
     }
     legend(&mut chart, SeriesLabelPosition::UpperLeft, 16)?;
+    Ok(())
+}
+
+fn passage<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &PassageData, title: &str) -> DrawResult {
+    let t_end = d.classes.iter().flat_map(|c| c.3.iter().map(|p| p.0)).fold(0.0f64, f64::max).max(1e-3);
+    let mut chart = ChartBuilder::on(root)
+        .caption(title, ("sans-serif", 26))
+        .margin(20)
+        .x_label_area_size(55)
+        .y_label_area_size(75)
+        .build_cartesian_2d(0.0..t_end, 0.0f64..1.02f64)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc("simulated time (s)")
+        .y_desc("passed mass / fed mass of the class (-)")
+        .axis_desc_style(("sans-serif", 20))
+        .label_style(("sans-serif", 16))
+        .light_line_style(RGBColor(238, 238, 238))
+        .draw()
+        .map_err(err)?;
+    for (i, (size, k, k_se, points)) in d.classes.iter().enumerate() {
+        let color = CLASS_COLOURS[i % CLASS_COLOURS.len()];
+        let size = tick_label(size);
+        let label = match (k, k_se) {
+            (Some(k), Some(se)) if *k > 0.0 => format!("{size} mm: k = {k:.3} +- {se:.3} 1/s"),
+            _ => format!("{size} mm: none passed"),
+        };
+        chart
+            .draw_series(LineSeries::new(points.iter().map(|p| (p.0, p.1)), color.stroke_width(3)))
+            .map_err(err)?
+            .label(label)
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], color.stroke_width(3)));
+        chart
+            .draw_series(DashedLineSeries::new(
+                points.iter().filter_map(|p| Some((p.0, p.2?.min(1.02)))),
+                6,
+                4,
+                color.stroke_width(2),
+            ))
+            .map_err(err)?;
+    }
+    chart
+        .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
+        .map_err(err)?
+        .label("dashed: first order, k times the class's mass-time on the deck")
+        .legend(|(x, y)| Circle::new((x + 12, y), 0, WHITE.filled()));
+    // passage curves of the fines rise and level off near the top, the coarse stay at the
+    // bottom: the middle of the right side is free
+    legend(&mut chart, SeriesLabelPosition::MiddleRight, 16)?;
     Ok(())
 }
 

@@ -68,7 +68,8 @@ pub struct RunInfo {
     pub manifest_path: Option<PathBuf>,
     /// `status` of the manifest (`complete`, `running`, ...), when there is one.
     pub status: Option<String>,
-    /// Size classes of `scene.feed.classes`, in index order.
+    /// Size classes of `scene.feed.classes` (or a charge's `scene.particles.class_sizes_m`), in
+    /// index order.
     pub classes: Option<Vec<SizeClass>>,
     /// Smallest opening side over all panels of `scene.deck`, mm; None without a deck.
     pub aperture_mm: Option<f64>,
@@ -186,6 +187,16 @@ impl RunInfo {
             for (i, class) in classes.iter().enumerate() {
                 let size_m = class.get("size_m").and_then(Value::as_f64).filter(|s| *s > 0.0).ok_or_else(|| {
                     bad(&format!("scene.feed.classes[{i}].size_m"), "expected a positive size in metres")
+                })?;
+                list.push(SizeClass { size_class: i as u16, size_mm: size_m * 1000.0 });
+            }
+            self.classes = Some(list);
+        } else if let Some(sizes) = scene.pointer("/particles/class_sizes_m").and_then(Value::as_array) {
+            // a charge without a feed carries its own classes
+            let mut list = Vec::with_capacity(sizes.len());
+            for (i, size) in sizes.iter().enumerate() {
+                let size_m = size.as_f64().filter(|s| *s > 0.0).ok_or_else(|| {
+                    bad(&format!("scene.particles.class_sizes_m[{i}]"), "expected a positive size in metres")
                 })?;
                 list.push(SizeClass { size_class: i as u16, size_mm: size_m * 1000.0 });
             }

@@ -40,6 +40,7 @@ pub enum Kind {
     Efficiency { events: String, window: WindowRef, cut_size_mm: f64, cut_source: String },
     CutPoints { partition: String, interpolation: Interpolation },
     ResidenceTime { events: String, window: WindowRef, histogram_bin_s: f64 },
+    Passage { events: String, bin_s: f64 },
     Sql { query: String },
 }
 
@@ -52,6 +53,7 @@ impl Kind {
             Kind::Efficiency { .. } => "efficiency",
             Kind::CutPoints { .. } => "cut_points",
             Kind::ResidenceTime { .. } => "residence_time",
+            Kind::Passage { .. } => "passage",
             Kind::Sql { .. } => "sql",
         }
     }
@@ -88,6 +90,7 @@ impl Kind {
             Kind::ResidenceTime { window: w, histogram_bin_s, .. } => {
                 vec![kv("window", window(w)), kv("histogram_bin_s", histogram_bin_s.to_string())]
             }
+            Kind::Passage { bin_s, .. } => vec![kv("bin_s", bin_s.to_string())],
             Kind::Sql { query } => vec![kv("query", query.split_whitespace().collect::<Vec<_>>().join(" "))],
         }
     }
@@ -108,6 +111,7 @@ pub enum FigureKind {
     PartitionCurve { partition: String, cut_points: Option<String> },
     ResidenceTime { residence_time: String },
     MassRates { steady_state: String },
+    PassageCurve { passage: String },
 }
 
 #[derive(Debug, Clone)]
@@ -247,7 +251,8 @@ pub fn plan(
         if let Kind::SteadyState { events, .. }
         | Kind::Fates { events, .. }
         | Kind::Efficiency { events, .. }
-        | Kind::ResidenceTime { events, .. } = kind
+        | Kind::ResidenceTime { events, .. }
+        | Kind::Passage { events, .. } = kind
             && let Some(schema) = schemas.get(events)
         {
             let missing: Vec<&str> = EVENT_COLUMNS.iter().copied().filter(|c| schema.get(c).is_none()).collect();
@@ -326,6 +331,12 @@ pub fn plan(
                     continue;
                 }
                 (FigureKind::MassRates { steady_state: f.steady_state.clone() }, &f.title, &f.formats)
+            }
+            FigureSpec::PassageCurve(f) => {
+                if !need(&mut p, "passage_curve.passage", &f.passage, "passage") {
+                    continue;
+                }
+                (FigureKind::PassageCurve { passage: f.passage.clone() }, &f.title, &f.formats)
             }
         };
         figures.push(PlannedFigure { name: name.clone(), kind, title: title.clone(), formats: formats.clone() });
@@ -601,6 +612,12 @@ fn resolve_step(
             positive(p, "histogram_bin_s", histogram_bin_s);
             Kind::ResidenceTime { events: s.events.clone(), window: w, histogram_bin_s }
         }
+        StepSpec::Passage(s) => {
+            events_ref(p, &mut reads, &s.events);
+            let bin_s: f64 = num!("bin_s", &s.bin_s);
+            positive(p, "bin_s", bin_s);
+            Kind::Passage { events: s.events.clone(), bin_s }
+        }
         StepSpec::Sql(s) => {
             let key = format!("{path}.query");
             let query = match params.substitute(&s.query) {
@@ -820,6 +837,7 @@ impl Plan {
                     ),
                     FigureKind::ResidenceTime { residence_time } => format!("residence times of `{residence_time}`"),
                     FigureKind::MassRates { steady_state } => format!("mass rates of `{steady_state}`"),
+                    FigureKind::PassageCurve { passage } => format!("passage curves of `{passage}`"),
                 };
                 let ext: Vec<&str> = f.formats.iter().map(|x| x.extension()).collect();
                 let _ = writeln!(s, "  figures/{}.{{{}}}: {from}", f.name, ext.join(","));

@@ -366,6 +366,8 @@ pub enum StepSpec {
     CutPoints(CutPointsSpec),
     /// Residence time on the deck per particle, summarised per class and stream.
     ResidenceTime(ResidenceTimeSpec),
+    /// Cumulative passage per class over time and its first-order rate constant (batch tests).
+    Passage(PassageSpec),
     /// A polars SQL query over inputs and earlier steps' tables (referenced by name).
     Sql(SqlSpec),
 }
@@ -379,6 +381,7 @@ impl StepSpec {
             StepSpec::Efficiency(_) => "efficiency",
             StepSpec::CutPoints(_) => "cut_points",
             StepSpec::ResidenceTime(_) => "residence_time",
+            StepSpec::Passage(_) => "passage",
             StepSpec::Sql(_) => "sql",
         }
     }
@@ -493,6 +496,15 @@ pub struct ResidenceTimeSpec {
 
 #[derive(Debug, Clone, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
+pub struct PassageSpec {
+    #[serde(default = "events_default")]
+    pub events: String,
+    /// Spacing of the curve's time points, s.
+    pub bin_s: Param<f64>,
+}
+
+#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct SqlSpec {
     /// One SELECT statement (polars SQL). Tables are the inputs and the steps by name;
     /// `${param}` is replaced by the parameter's value.
@@ -554,6 +566,8 @@ pub enum FigureSpec {
     ResidenceTime(ResidenceTimeFigure),
     /// Feed and outflow mass rates over time with the steady window shaded.
     MassRates(MassRatesFigure),
+    /// Passed fraction of each class over time, with its first-order fit.
+    PassageCurve(PassageCurveFigure),
 }
 
 #[derive(Debug, Clone, Deserialize, JsonSchema)]
@@ -586,6 +600,17 @@ pub struct ResidenceTimeFigure {
 pub struct MassRatesFigure {
     /// A `steady_state` step.
     pub steady_state: String,
+    #[serde(default)]
+    pub title: Option<String>,
+    #[serde(default = "both_formats")]
+    pub formats: Vec<FigureFormat>,
+}
+
+#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PassageCurveFigure {
+    /// A `passage` step.
+    pub passage: String,
     #[serde(default)]
     pub title: Option<String>,
     #[serde(default = "both_formats")]

@@ -9,7 +9,7 @@ use crate::simulate::rows_bitwise;
 use crate::writer::read_all;
 
 /// The rows of a DuckDB query over the run (RUN in the query), each as its fields joined by spaces.
-fn duckdb_rows(run: &Path, query: &str) -> Vec<String> {
+pub(crate) fn duckdb_rows(run: &Path, query: &str) -> Vec<String> {
     let sql = query.replace("RUN", &run.display().to_string());
     let script = format!("import duckdb\nfor r in duckdb.sql(\"\"\"{sql}\"\"\").fetchall(): print(*r)");
     let out = std::process::Command::new(crate::common::python()).args(["-c", &script]).output().unwrap();

@@ -1,5 +1,7 @@
 //! The deck in the DEM world: spheres pass apertures they fit through, rest on the rims of
-//! those they do not, and pass cleanly with Gaudin's probability (validation.md 5.3, T17).
+//! those they do not, and pass cleanly with Gaudin's probability (validation.md 5.3, T17), on a
+//! 10 mm plate and on a sheet (thickness 0); a tapered hole lets through a sphere that a
+//! straight one holds.
 
 use dem::{DVec3, Interaction, Material, MaterialTable, ParticleInit, World, WorldConfig};
 use rand::{RngExt, SeedableRng};
@@ -10,10 +12,12 @@ use screenflow::scene::raw::ApertureShape;
 use screenflow::sim::screen::deck_wall;
 
 /// A horizontal static deck of `panels x panels` panels of 200 mm, each with 10 x 10 square
-/// holes of `a` = 10 mm at a 20 mm pitch (open area A_o = 0.25), 10 mm thick.
-fn deck(panels: u32) -> Deck {
-    let lattice =
+/// holes of `a` = 10 mm at a 20 mm pitch (open area A_o = 0.25), `thickness_m` thick (0: a
+/// sheet), the hole walls tapered by `taper_deg`.
+fn profiled_deck(panels: u32, thickness_m: f64, taper_deg: f64) -> Deck {
+    let mut lattice =
         ApertureLattice::from_count(ApertureShape::Square, (0.010, 0.010), (0.2, 0.2), (10, 10), None).unwrap();
+    lattice.taper_rad = taper_deg.to_radians();
     Deck {
         material: 1,
         incline_rad: 0.0,
@@ -21,7 +25,7 @@ fn deck(panels: u32) -> Deck {
         panels_across: panels,
         panel_length_m: 0.2,
         panel_width_m: 0.2,
-        thickness_m: 0.010,
+        thickness_m,
         panels: vec![lattice; (panels * panels) as usize],
         side_wall_height_m: 0.1,
         back_wall_height_m: 0.1,
@@ -39,14 +43,16 @@ fn world(dt: f64) -> World {
 
 #[test]
 fn a_sphere_smaller_than_the_aperture_dropped_over_its_centre_passes() {
-    let d = deck(1);
-    let mut w = world(5e-6);
-    w.add_wall(deck_wall(&d, None));
-    // hole (0, 0) is centred at (10, 10) mm; an 8 mm sphere 5 mm above the top face
-    w.add_particle(ParticleInit::at_rest(1, DVec3::new(0.010, 0.010, 0.009), 0.004, 0));
-    w.run(20_000); // 0.1 s: free fall of 49 mm
-    let z = w.particles().positions()[0].z;
-    assert!(z < -0.010 - 0.004, "the sphere is below the plate: z = {z}");
+    for thickness in [0.010, 0.0] {
+        let d = profiled_deck(1, thickness, 0.0);
+        let mut w = world(5e-6);
+        w.add_wall(deck_wall(&d, None));
+        // hole (0, 0) is centred at (10, 10) mm; an 8 mm sphere 5 mm above the top face
+        w.add_particle(ParticleInit::at_rest(1, DVec3::new(0.010, 0.010, 0.009), 0.004, 0));
+        w.run(20_000); // 0.1 s: free fall of 49 mm
+        let z = w.particles().positions()[0].z;
+        assert!(z < -thickness - 0.004, "thickness {thickness}: the sphere is below the plate: z = {z}");
+    }
 }
 
 /// A 12 mm sphere over a 10 mm hole settles on the four rims: its centre rests at
@@ -54,17 +60,44 @@ fn a_sphere_smaller_than_the_aperture_dropped_over_its_centre_passes() {
 /// overlaps (micrometres: the sphere weighs 24 mN on four stiff contacts).
 #[test]
 fn a_sphere_larger_than_the_aperture_rests_on_its_rims() {
-    let d = deck(1);
-    let mut w = world(5e-6);
-    w.add_wall(deck_wall(&d, None));
-    w.add_particle(ParticleInit::at_rest(1, DVec3::new(0.010, 0.010, 0.006), 0.006, 0));
-    w.run(100_000); // 0.5 s: settled (e = 0.3 damps the bounces)
-    let p = w.particles().positions()[0];
-    let rest = (0.006f64.powi(2) - 0.005f64.powi(2)).sqrt();
-    assert!(p.z < rest && rest - p.z < 20e-6, "centre at {p:?}, expected just below {rest}");
-    assert!((p.x - 0.010).abs() < 1e-6 && (p.y - 0.010).abs() < 1e-6, "centred over the hole: {p:?}");
-    assert_eq!(w.wall_contacts().len(), 4, "four rim contacts: {:?}", w.wall_contacts());
-    assert!(w.particles().velocities()[0].length() < 1e-4);
+    for thickness in [0.010, 0.0] {
+        let d = profiled_deck(1, thickness, 0.0);
+        let mut w = world(5e-6);
+        w.add_wall(deck_wall(&d, None));
+        w.add_particle(ParticleInit::at_rest(1, DVec3::new(0.010, 0.010, 0.006), 0.006, 0));
+        w.run(100_000); // 0.5 s: settled (e = 0.3 damps the bounces)
+        let p = w.particles().positions()[0];
+        let rest = (0.006f64.powi(2) - 0.005f64.powi(2)).sqrt();
+        assert!(p.z < rest && rest - p.z < 20e-6, "thickness {thickness}: centre at {p:?}, expected just below {rest}");
+        assert!((p.x - 0.010).abs() < 1e-6 && (p.y - 0.010).abs() < 1e-6, "centred over the hole: {p:?}");
+        assert_eq!(w.wall_contacts().len(), 4, "four rim contacts: {:?}", w.wall_contacts());
+        assert!(w.particles().velocities()[0].length() < 1e-4);
+    }
+}
+
+/// Relief against pegging: a 10.6 mm sphere wedged halfway into a 10 mm hole of a 10 mm plate
+/// (its centre 5 mm below the top face, 0.3 mm into each wall: the bed pushed it there). In a
+/// straight hole the four walls squeeze it with about 30 N each, and friction (0.5) holds its
+/// 17 mN weight: it stays. With walls tapered by 5 degrees the opening at its centre's depth
+/// is 10 + 2 x 5 tan 5 = 10.87 mm and every wall leans away from it: it falls out below.
+#[test]
+fn a_tapered_hole_lets_through_a_sphere_that_a_straight_one_holds() {
+    let r = 0.0053;
+    let start = DVec3::new(0.010, 0.010, -0.005);
+    for (taper_deg, passes) in [(0.0, false), (5.0, true)] {
+        let d = profiled_deck(1, 0.010, taper_deg);
+        let mut w = world(1e-6);
+        w.add_wall(deck_wall(&d, None));
+        w.add_particle(ParticleInit::at_rest(1, start, r, 0));
+        w.run(100_000); // 0.1 s: a free fall of 49 mm
+        let z = w.particles().positions()[0].z;
+        if passes {
+            assert!(z < -0.010 - r, "taper {taper_deg}: it fell out of the hole: z = {z}");
+        } else {
+            assert!((z - start.z).abs() < 1e-4, "taper {taper_deg}: it is held where it was: z = {z}");
+            assert_eq!(w.wall_contacts().len(), 4, "by the four walls");
+        }
+    }
 }
 
 /// Gaudin (1939): a sphere of diameter d dropped at a random place over square apertures of
@@ -75,6 +108,17 @@ fn a_sphere_larger_than_the_aperture_rests_on_its_rims() {
 /// tolerance is four standard errors of a binomial proportion, sqrt(p (1 - p) / n).
 #[test]
 fn clean_passage_follows_gaudin() {
+    gaudin(0.010);
+}
+
+/// The same on a sheet: Gaudin's probability holds for any thickness (a sphere that clears the
+/// rims at the top touches nothing below).
+#[test]
+fn clean_passage_through_a_sheet_follows_gaudin() {
+    gaudin(0.0);
+}
+
+fn gaudin(thickness: f64) {
     let a = 0.010;
     let pitch = 0.020;
     let area_fraction = (a / pitch) * (a / pitch);
@@ -83,7 +127,7 @@ fn clean_passage_follows_gaudin() {
         let mut rng = ChaCha8Rng::seed_from_u64(1000 + k as u64);
         let (mut drops, mut clean) = (0u64, 0u64);
         for _round in 0..4 {
-            let d = deck(6); // 1.2 x 1.2 m, 60 x 60 holes
+            let d = profiled_deck(6, thickness, 0.0); // 1.2 x 1.2 m, 60 x 60 holes
             let mut w = world(1e-5);
             w.add_wall(deck_wall(&d, None));
             let mut id = 0;
@@ -113,7 +157,7 @@ fn clean_passage_follows_gaudin() {
             }
             let p = w.particles();
             for i in 0..n {
-                let below = p.positions()[i].z < -0.010 - r;
+                let below = p.positions()[i].z < -thickness - r;
                 if below && !touched.contains(&p.ids()[i]) {
                     clean += 1;
                 }
@@ -123,7 +167,10 @@ fn clean_passage_follows_gaudin() {
         let measured = clean as f64 / drops as f64;
         let expected = area_fraction * (1.0 - diameter / a).powi(2);
         let se = (expected * (1.0 - expected) / drops as f64).sqrt();
-        eprintln!("gaudin d/a = {}: {measured:.4} vs {expected:.4} +- {se:.4} ({drops} drops)", diameter / a);
+        eprintln!(
+            "gaudin, thickness {thickness}, d/a = {}: {measured:.4} vs {expected:.4} +- {se:.4} ({drops} drops)",
+            diameter / a
+        );
         assert!(
             (measured - expected).abs() < 4.0 * se,
             "d/a = {}: p = {measured:.4}, Gaudin {expected:.4} +- {se:.4}",

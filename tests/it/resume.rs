@@ -29,12 +29,12 @@ fn screenflow_env(args: &[&str], fault: Option<&str>) -> Output {
     c.output().expect("the binary runs")
 }
 
-fn simulate(scene: &Path, run: &Path, fault: Option<&str>) -> Output {
+pub(crate) fn simulate(scene: &Path, run: &Path, fault: Option<&str>) -> Output {
     let _ = std::fs::remove_dir_all(run);
     screenflow_env(&["simulate", scene.to_str().unwrap(), "--out", run.to_str().unwrap(), "--quiet"], fault)
 }
 
-fn resume(run: &Path, extra: &[&str]) -> Output {
+pub(crate) fn resume(run: &Path, extra: &[&str]) -> Output {
     let mut args = vec!["simulate", "--resume", run.to_str().unwrap(), "--quiet"];
     args.extend_from_slice(extra);
     screenflow_env(&args, None)
@@ -45,7 +45,7 @@ fn manifest(run: &Path) -> serde_json::Value {
 }
 
 /// Events and final states, every column by its bits, sorted (time, then the rest).
-fn tables(run: &Path) -> [Vec<String>; 2] {
+pub(crate) fn tables(run: &Path) -> [Vec<String>; 2] {
     [rows_bitwise(&read_all(&run.join("events"))), rows_bitwise(&read_all(&run.join("final_states")))]
 }
 

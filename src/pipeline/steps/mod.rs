@@ -8,6 +8,7 @@ pub mod cut_points;
 pub mod efficiency;
 pub mod fates;
 pub mod partition;
+pub mod passage;
 pub mod residence_time;
 pub mod sql;
 pub mod steady_state;
@@ -206,6 +207,7 @@ pub fn table_names(name: &str, kind: &str) -> Vec<String> {
     let extra: &[&str] = match kind {
         "fates" | "partition" | "efficiency" => &["batches"],
         "residence_time" => &["histogram"],
+        "passage" => &["rates"],
         _ => &[],
     };
     std::iter::once(name.to_string()).chain(extra.iter().map(|e| format!("{name}_{e}"))).collect()
@@ -225,6 +227,7 @@ pub fn table_schemas(name: &str, kind: &Kind) -> Vec<(String, Schema)> {
         Kind::Efficiency { .. } => vec![efficiency::schema(), efficiency::batches_schema()],
         Kind::CutPoints { .. } => vec![cut_points::schema()],
         Kind::ResidenceTime { .. } => vec![residence_time::schema(), residence_time::histogram_schema()],
+        Kind::Passage { .. } => vec![passage::schema(), passage::rates_schema()],
         Kind::Sql { .. } => unreachable!("SQL schemas come from the query"),
     };
     names.into_iter().zip(schemas).collect()
