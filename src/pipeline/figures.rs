@@ -434,7 +434,8 @@ fn passage<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &PassageData, t
         .margin(20)
         .x_label_area_size(55)
         .y_label_area_size(75)
-        .build_cartesian_2d(0.0..t_end, 0.0f64..1.02f64)
+        // a little room to the right: the lines end at the run's end, not under the frame
+        .build_cartesian_2d(0.0..t_end * 1.02, 0.0f64..1.02f64)
         .map_err(err)?;
     chart
         .configure_mesh()

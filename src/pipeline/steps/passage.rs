@@ -136,7 +136,10 @@ pub fn run(ctx: &Ctx, events: &str, bin_s: f64) -> PolarsResult<StepResult> {
             acc.passed_m += b.passed_m;
             if j > 0 {
                 let t = (j as f64 * bin_s).min(end_s);
-                points.push((t, acc.passed_m, exposure_at(&acc, t), acc.fed_m - acc.exit_m));
+                // what is left of sums that cancel is rounding: none left
+                let on_deck = acc.fed_m - acc.exit_m;
+                let on_deck = if on_deck.abs() <= 1e-12 * acc.fed_m { 0.0 } else { on_deck };
+                points.push((t, acc.passed_m, exposure_at(&acc, t), on_deck));
             }
         }
         let (fed_m, passed_m) = (acc.fed_m, acc.passed_m);
