@@ -1,4 +1,4 @@
-//! `screenflow check SCENE [--json]`.
+//! `screenflow check SCENE [--set KEY=VALUE]... [--json]`.
 
 use std::path::Path;
 
@@ -6,8 +6,9 @@ use crate::check;
 use crate::error::Error;
 use crate::scene;
 
-pub fn run(path: &Path, json: bool) -> Result<(), Error> {
-    let scene = scene::load(path)?;
+pub fn run(path: &Path, set: &[String], json: bool) -> Result<(), Error> {
+    let overrides = set.iter().map(|s| scene::overrides::parse(s)).collect::<Result<Vec<_>, _>>()?;
+    let (scene, _) = scene::load_with(path, &overrides)?;
     let report = check::report(&scene);
     if json {
         println!("{}", serde_json::to_string_pretty(&report).expect("a report serializes"));

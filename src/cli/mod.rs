@@ -44,6 +44,9 @@ pub enum Command {
         /// Replace a run already in the run directory.
         #[arg(long)]
         overwrite: bool,
+        /// Override a scene key: --set time.dt_s=4e-6 (repeatable; VALUE is YAML).
+        #[arg(long = "set", value_name = "KEY=VALUE", conflicts_with = "resume")]
+        set: Vec<String>,
     },
     /// Run a declarative analysis (pipelines/metrics.yaml) over a run's tables.
     Pipeline {
@@ -71,6 +74,9 @@ pub enum Command {
         /// Print the report as JSON.
         #[arg(long)]
         json: bool,
+        /// Override a scene key: --set time.dt_s=4e-6 (repeatable; VALUE is YAML).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
     },
     /// Print a JSON Schema (scene) or a table schema (events, states, diagnostics).
     Schema { which: SchemaKind },
@@ -96,12 +102,12 @@ pub fn run(args: impl IntoIterator<Item = OsString>) -> i32 {
         }
     };
     let result = match cli.command {
-        Command::Simulate { scene, out, resume, threads, quiet, overwrite } => match (scene, out, resume) {
+        Command::Simulate { scene, out, resume, threads, quiet, overwrite, set } => match (scene, out, resume) {
             (scene, _, Some(run_dir)) => simulate::resume(&run_dir, scene.as_deref(), threads, quiet),
-            (Some(scene), Some(out), None) => simulate::run(&scene, &out, threads, quiet, overwrite),
+            (Some(scene), Some(out), None) => simulate::run(&scene, &out, &set, threads, quiet, overwrite),
             _ => unreachable!("clap requires SCENE and --out, or --resume"),
         },
-        Command::Check { scene, json } => check::run(&scene, json),
+        Command::Check { scene, json, set } => check::run(&scene, &set, json),
         Command::Pipeline { pipeline, run, out, set, explain, quiet } => {
             pipeline::run(&pipeline, &run, out.as_deref(), &set, explain, quiet)
         }

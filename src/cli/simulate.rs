@@ -1,4 +1,4 @@
-//! `screenflow simulate SCENE --out RUN_DIR [--threads N] [--quiet] [--overwrite]` and
+//! `screenflow simulate SCENE --out RUN_DIR [--set KEY=VALUE]... [--threads N] [--quiet] [--overwrite]` and
 //! `screenflow simulate [SCENE] --resume RUN_DIR [--threads N] [--quiet]`.
 
 use std::path::Path;
@@ -10,10 +10,18 @@ use crate::output::RunDir;
 use crate::scene;
 use crate::sim::{self, RunOptions, SceneSource};
 
-pub fn run(scene_path: &Path, out: &Path, threads: Option<u32>, quiet: bool, overwrite: bool) -> Result<(), Error> {
+pub fn run(
+    scene_path: &Path,
+    out: &Path,
+    set: &[String],
+    threads: Option<u32>,
+    quiet: bool,
+    overwrite: bool,
+) -> Result<(), Error> {
     let options = options(threads, quiet)?;
-    let source = SceneSource::read(scene_path)?;
-    let scene = scene::parse(scene_path, &source.text)?;
+    let overrides = set.iter().map(|s| scene::overrides::parse(s)).collect::<Result<Vec<_>, _>>()?;
+    let (scene, text) = scene::load_with(scene_path, &overrides)?;
+    let source = SceneSource { text, ..SceneSource::read(scene_path)? };
     if overwrite {
         RunDir::remove_previous(out)?;
     }

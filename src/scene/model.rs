@@ -39,6 +39,10 @@ pub struct Scene {
     pub particles: Option<InitialParticles>,
     pub stability: Stability,
     pub outputs: Outputs,
+    pub fidelity: Fidelity,
+    /// The `--set KEY=VALUE` overrides the scene was read with, in order.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub overrides: Vec<String>,
 }
 
 /// Index into [`Scene::materials`].
@@ -280,6 +284,15 @@ pub struct ParticleTable {
     pub radius_m: Vec<f64>,
     pub velocity_m_s: Vec<[f64; 3]>,
     pub angular_velocity_rad_s: Vec<[f64; 3]>,
+}
+
+/// The modelling shortcuts a scene takes (1 and None: none).
+#[derive(Debug, Clone, Serialize)]
+pub struct Fidelity {
+    /// Factor applied to every material's Young's modulus (already in `materials`).
+    pub youngs_modulus_scale: f64,
+    /// The time step as a fraction of the smallest Rayleigh time, when the scene gave it so.
+    pub dt_rayleigh_fraction: Option<f64>,
 }
 
 #[derive(Debug, Clone, Serialize)]

@@ -55,16 +55,36 @@ pub struct RawScene {
     /// Limits of the time-step check; absent means the documented defaults.
     #[serde(default)]
     pub stability: Option<RawStability>,
+    /// Modelling shortcuts that trade accuracy for run time (docs/error-vs-runtime.md).
+    #[serde(default)]
+    pub fidelity: Option<RawFidelity>,
     pub outputs: RawOutputs,
 }
 
 #[derive(Debug, Clone, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawTime {
-    /// Time step in seconds.
-    pub dt_s: f64,
+    /// Time step in seconds (or give `dt_rayleigh_fraction`).
+    #[serde(default)]
+    pub dt_s: Option<f64>,
+    /// Time step as a fraction of the smallest Rayleigh time of the scene's particles (the one
+    /// `check` reports), instead of `dt_s`: a fidelity knob that follows the particles and
+    /// `fidelity.youngs_modulus_scale`. The time-step check still applies
+    /// (`stability.max_dt_fraction_of_rayleigh`, 0.25 by default).
+    #[serde(default)]
+    pub dt_rayleigh_fraction: Option<f64>,
     /// Simulated time in seconds; the run has round(duration_s / dt_s) steps.
     pub duration_s: f64,
+}
+
+#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawFidelity {
+    /// Every material's Young's modulus times this factor, in (0, 1] (the usual DEM speed-up:
+    /// softer contacts, longer Hertz and Rayleigh times, a longer stable step with
+    /// `time.dt_rayleigh_fraction`). Default 1.
+    #[serde(default)]
+    pub youngs_modulus_scale: Option<f64>,
 }
 
 #[derive(Debug, Clone, Deserialize, JsonSchema)]

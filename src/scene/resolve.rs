@@ -134,7 +134,26 @@ pub fn resolve(raw: &RawScene, file: &Path, index: &LocationIndex) -> Result<Sce
         }
         Some(n) => n,
     };
-    let dt_s = c.positive("time.dt_s", raw.time.dt_s, "a time step");
+    let dt_rayleigh_fraction = raw
+        .time
+        .dt_rayleigh_fraction
+        .map(|f| c.in_range("time.dt_rayleigh_fraction", f, 1e-6, 1.0, "a fraction of the Rayleigh time"));
+    // with a fraction, the step is set from the particles once they are resolved (scene::parse)
+    let dt_s = match (raw.time.dt_s, dt_rayleigh_fraction) {
+        (Some(dt), None) => c.positive("time.dt_s", dt, "a time step"),
+        (None, Some(_)) => f64::NAN,
+        (Some(_), Some(_)) => {
+            c.fail_here(
+                "time.dt_rayleigh_fraction",
+                "give time.dt_s or time.dt_rayleigh_fraction, not both (an override removes dt_s with --set time.dt_s=null)",
+            );
+            f64::NAN
+        }
+        (None, None) => {
+            c.fail_here("time", "expected dt_s (a time step) or dt_rayleigh_fraction");
+            f64::NAN
+        }
+    };
     let duration_s = c.positive("time.duration_s", raw.time.duration_s, "a duration");
     let steps = if dt_s.is_finite() && duration_s.is_finite() {
         let steps = (duration_s / dt_s).round();
@@ -150,6 +169,10 @@ pub fn resolve(raw: &RawScene, file: &Path, index: &LocationIndex) -> Result<Sce
         None => [0.0, 0.0, -STANDARD_GRAVITY_M_S2],
     };
 
+    let youngs_modulus_scale = match raw.fidelity.as_ref().and_then(|f| f.youngs_modulus_scale) {
+        Some(s) => c.in_range("fidelity.youngs_modulus_scale", s, 1e-6, 1.0, "a factor"),
+        None => 1.0,
+    };
     let names: Vec<String> = raw.materials.keys().cloned().collect();
     if names.is_empty() {
         c.fail_here("materials", "expected at least one material");
@@ -159,7 +182,8 @@ pub fn resolve(raw: &RawScene, file: &Path, index: &LocationIndex) -> Result<Sce
         .iter()
         .map(|(name, m)| {
             let path = format!("materials.{name}");
-            let youngs = c.positive(&format!("{path}.youngs_modulus_pa"), m.youngs_modulus_pa, "Young's modulus");
+            let youngs = c.positive(&format!("{path}.youngs_modulus_pa"), m.youngs_modulus_pa, "Young's modulus")
+                * youngs_modulus_scale;
             let nu = m.poisson_ratio;
             if !(nu.is_finite() && nu > -1.0 && nu < 0.5) {
                 c.fail(&format!("{path}.poisson_ratio"), nu, "expected a Poisson's ratio in (-1, 0.5)");
@@ -400,6 +424,8 @@ pub fn resolve(raw: &RawScene, file: &Path, index: &LocationIndex) -> Result<Sce
         particles,
         stability,
         outputs,
+        fidelity: Fidelity { youngs_modulus_scale, dt_rayleigh_fraction },
+        overrides: Vec::new(),
     })
 }
 

@@ -98,6 +98,7 @@ fn identity(scene: &Scene) -> String {
     let mut value = serde_json::to_value(scene).expect("a resolved scene serializes");
     if let Some(map) = value.as_object_mut() {
         map.remove("source_file");
+        map.remove("overrides");
     }
     value.to_string()
 }

@@ -9,6 +9,7 @@ mod fates;
 mod fixtures;
 mod fuzz_scenes;
 mod interop;
+mod overrides;
 mod pipeline;
 mod resume;
 mod run_dir;

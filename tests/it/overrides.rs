@@ -1,0 +1,155 @@
+//! Scene overrides (`--set KEY=VALUE`): each changes exactly what it says in the resolved
+//! scene, the fidelity knobs among them; a bad one exits 2 naming its key; a run records them
+//! and resumes with them.
+
+use std::collections::BTreeSet;
+
+use screenflow::scene::overrides;
+
+use crate::common::{repo, scratch, screenflow, stderr};
+
+/// Every leaf of a JSON value as `path = value`.
+fn leaves(prefix: &str, v: &serde_json::Value, out: &mut BTreeSet<String>) {
+    match v {
+        serde_json::Value::Object(m) => m.iter().for_each(|(k, v)| leaves(&format!("{prefix}.{k}"), v, out)),
+        serde_json::Value::Array(a) => {
+            a.iter().enumerate().for_each(|(i, v)| leaves(&format!("{prefix}[{i}]"), v, out))
+        }
+        leaf => {
+            out.insert(format!("{prefix} = {leaf}"));
+        }
+    }
+}
+
+/// The resolved scene's leaf paths that differ between the smoke scene and the smoke scene with
+/// `sets`, without the record of the overrides itself; indices of sequences shown as `[*]`.
+fn changed(sets: &[&str]) -> BTreeSet<String> {
+    let path = repo().join("scenes/smoke.yaml");
+    let parsed: Vec<_> = sets.iter().map(|s| overrides::parse(s).unwrap()).collect();
+    let (with, _) = screenflow::scene::load_with(&path, &parsed).unwrap();
+    assert_eq!(with.overrides, sets.iter().map(|s| s.to_string()).collect::<Vec<_>>());
+    let (without, _) = screenflow::scene::load_with(&path, &[]).unwrap();
+    let (mut a, mut b) = (BTreeSet::new(), BTreeSet::new());
+    leaves("", &serde_json::to_value(&with).unwrap(), &mut a);
+    leaves("", &serde_json::to_value(&without).unwrap(), &mut b);
+    let star = |s: &String| {
+        let key = s.split(" = ").next().unwrap().to_string();
+        let mut out = String::new();
+        let mut in_index = false;
+        for ch in key.chars() {
+            match ch {
+                '[' => {
+                    in_index = true;
+                    out.push_str("[*]");
+                }
+                ']' => in_index = false,
+                c if !in_index => out.push(c),
+                _ => {}
+            }
+        }
+        out
+    };
+    a.symmetric_difference(&b).map(star).filter(|k| !k.starts_with(".overrides")).collect()
+}
+
+fn set_of(keys: &[&str]) -> BTreeSet<String> {
+    keys.iter().map(|k| k.to_string()).collect()
+}
+
+#[test]
+fn each_override_changes_exactly_what_it_says() {
+    assert_eq!(changed(&["deck.thickness_mm=6"]), set_of(&[".deck.thickness_m"]));
+    assert_eq!(changed(&["deck.apertures.taper_deg=5"]), set_of(&[".deck.panels[*].taper_rad"]));
+    // the feed runs to the end of the run unless the scene stops it
+    assert_eq!(changed(&["time.duration_s=1"]), set_of(&[".duration_s", ".steps", ".feed.stop_s"]));
+    assert_eq!(
+        changed(&["time.dt_s=null", "time.dt_rayleigh_fraction=0.08"]),
+        set_of(&[".dt_s", ".steps", ".fidelity.dt_rayleigh_fraction"])
+    );
+    assert_eq!(
+        changed(&["fidelity.youngs_modulus_scale=0.5"]),
+        set_of(&[
+            ".fidelity.youngs_modulus_scale",
+            ".materials[*].youngs_modulus_pa",
+            ".materials[*].shear_modulus_pa",
+            ".interactions[*].effective_youngs_pa",
+            ".interactions[*].effective_shear_pa",
+        ])
+    );
+    // the values: half the modulus, and dt = 0.08 of the smallest Rayleigh time (57.94 us for
+    // the 2.8 mm class of rock, E = 5e7 Pa, nu = 0.45, rho = 2700)
+    let path = repo().join("scenes/smoke.yaml");
+    let knobs: Vec<_> = ["fidelity.youngs_modulus_scale=0.5", "time.dt_s=null", "time.dt_rayleigh_fraction=0.08"]
+        .iter()
+        .map(|s| overrides::parse(s).unwrap())
+        .collect();
+    let (scene, _) = screenflow::scene::load_with(&path, &knobs).unwrap();
+    let rock = scene.materials.iter().find(|m| m.name == "rock").unwrap();
+    assert!((rock.youngs_modulus_pa - 2.5e7).abs() < 1e-6);
+    // Rayleigh time scales as 1 / sqrt(E): 57.94 us sqrt(2)
+    let expected = 0.08 * 57.94e-6 * 2f64.sqrt();
+    assert!((scene.dt_s - expected).abs() < 1e-3 * expected, "dt {}", scene.dt_s);
+}
+
+#[test]
+fn a_bad_override_exits_2_naming_its_key() {
+    for (set, words) in [
+        ("deck.bogus=1", "deck.bogus: unknown field `bogus`"),
+        ("deck.thickness_mm=thick", "deck.thickness_mm"),
+        ("deck.thickness_mm=-2", "deck.thickness_mm = -2"),
+        ("feed.classes[20].size_mm=3", "feed.classes[20].size_mm"),
+        ("fidelity.youngs_modulus_scale=3", "fidelity.youngs_modulus_scale = 3"),
+        ("time.dt_rayleigh_fraction=0.1", "not both"),
+        ("time.dt_s", "expected KEY=VALUE"),
+    ] {
+        for command in ["check", "simulate"] {
+            let run = scratch("overrides-bad");
+            let mut args = vec![command, "scenes/smoke.yaml", "--set", set];
+            if command == "simulate" {
+                args.extend(["--out", run.to_str().unwrap(), "--overwrite"]);
+            }
+            let out = screenflow(&args);
+            assert_eq!(out.status.code(), Some(2), "{command} --set {set}: {}", stderr(&out));
+            assert!(stderr(&out).contains(words), "{command} --set {set}: {}", stderr(&out));
+        }
+    }
+}
+
+/// A run with overrides: the manifest's scene has them applied and lists them, and the run
+/// resumes from its checkpoint with them (the checkpoint keeps the effective scene).
+#[test]
+fn a_run_records_its_overrides_and_resumes_with_them() {
+    let run = scratch("overrides-run");
+    let sets = ["time.duration_s=0.06", "deck.thickness_mm=3", "outputs.checkpoint.interval_s=0.02"];
+    let mut args = vec!["simulate", "tests/scenes/good/small-screen.yaml", "--out", run.to_str().unwrap(), "--quiet"];
+    for s in &sets {
+        args.extend(["--set", s]);
+    }
+    let out = screenflow(&args);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("manifest.json")).unwrap()).unwrap();
+    assert_eq!(manifest["scene"]["overrides"], serde_json::json!(sets));
+    assert!((manifest["scene"]["deck"]["thickness_m"].as_f64().unwrap() - 0.003).abs() < 1e-12);
+    let complete = crate::resume::tables(&run);
+    // killed at its second checkpoint and resumed: the same run
+    let killed = scratch("overrides-killed");
+    let mut args: Vec<String> =
+        ["simulate", "tests/scenes/good/small-screen.yaml", "--out", killed.to_str().unwrap(), "--quiet"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+    for s in &sets {
+        args.extend(["--set".to_string(), s.to_string()]);
+    }
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_screenflow"))
+        .args(&args)
+        .current_dir(repo())
+        .env("SCREENFLOW_FAULT", "checkpoint-rename:3")
+        .output()
+        .unwrap();
+    assert_ne!(out.status.code(), Some(0), "the fault fired");
+    let out = crate::resume::resume(&killed, &[]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert_eq!(crate::resume::tables(&killed), complete);
+}
