@@ -18,4 +18,5 @@ pub mod pipeline;
 pub mod progress;
 pub mod scene;
 pub mod sim;
+pub mod study;
 pub mod yaml;

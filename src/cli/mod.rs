@@ -3,6 +3,7 @@
 //! Exit codes (contract): 0 success, 1 run-time failure, 2 bad input.
 
 mod check;
+mod ladder;
 mod pipeline;
 pub mod schema;
 mod simulate;
@@ -78,6 +79,20 @@ pub enum Command {
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
     },
+    /// Run a ladder of fidelity levels (resumable) and report error against run time.
+    Ladder {
+        /// The ladder file (YAML: base scene, pipeline, knobs and their levels).
+        file: PathBuf,
+        /// Where the runs and the report go.
+        #[arg(long)]
+        out: PathBuf,
+        /// Worker threads of every run (overrides the scene's `threads`).
+        #[arg(long)]
+        threads: Option<u32>,
+        /// No progress bars or log lines.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Print a JSON Schema (scene) or a table schema (events, states, diagnostics).
     Schema { which: SchemaKind },
 }
@@ -111,6 +126,7 @@ pub fn run(args: impl IntoIterator<Item = OsString>) -> i32 {
         Command::Pipeline { pipeline, run, out, set, explain, quiet } => {
             pipeline::run(&pipeline, &run, out.as_deref(), &set, explain, quiet)
         }
+        Command::Ladder { file, out, threads, quiet } => ladder::run(&file, &out, threads, quiet),
         Command::Schema { which } => schema::run(which),
     };
     match result {

@@ -37,7 +37,7 @@ pub fn resume(run_dir: &Path, scene: Option<&Path>, threads: Option<u32>, quiet:
     Ok(())
 }
 
-fn options(threads: Option<u32>, quiet: bool) -> Result<RunOptions, Error> {
+pub(super) fn options(threads: Option<u32>, quiet: bool) -> Result<RunOptions, Error> {
     if threads == Some(0) {
         return Err(Error::Refused("--threads: expected at least 1".to_string()));
     }

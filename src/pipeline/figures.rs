@@ -17,7 +17,7 @@ use super::steps::{Ctx, f64_values};
 
 static FONT: Once = Once::new();
 const FONT_BYTES: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
-const SIZE: (u32, u32) = (1100, 700);
+pub(crate) const SIZE: (u32, u32) = (1100, 700);
 
 const FEED: RGBColor = RGBColor(60, 60, 60);
 const PASS: RGBColor = RGBColor(31, 119, 180);
@@ -27,16 +27,16 @@ const OUTFLOW: RGBColor = RGBColor(255, 127, 14);
 const MARKS: [RGBColor; 3] = [RGBColor(44, 160, 44), RGBColor(0, 0, 0), RGBColor(140, 86, 75)];
 const WINDOW: RGBColor = RGBColor(200, 235, 200);
 
-fn register_font() {
+pub(crate) fn register_font() {
     FONT.call_once(|| {
         let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT_BYTES);
     });
 }
 
-type DrawResult = Result<(), String>;
+pub(crate) type DrawResult = Result<(), String>;
 
 /// The legend box every figure draws: white, framed, in a corner.
-fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+pub(crate) fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
     chart: &mut ChartContext<'a, DB, CT>,
     position: SeriesLabelPosition,
     font_size: u32,
@@ -51,7 +51,7 @@ fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
         .map_err(err)
 }
 
-fn err<E: std::fmt::Debug>(e: E) -> String {
+pub(crate) fn err<E: std::fmt::Debug>(e: E) -> String {
     format!("{e:?}")
 }
 
@@ -70,7 +70,7 @@ struct PassageData {
 }
 
 /// One colour per size class (the ten of matplotlib's tab10).
-const CLASS_COLOURS: [RGBColor; 10] = [
+pub(crate) const CLASS_COLOURS: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),
@@ -276,7 +276,7 @@ fn render<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, data: &Data, title:
     }
 }
 
-fn log_range(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
+pub(crate) fn log_range(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
     let (lo, hi) =
         values.filter(|v| *v > 0.0).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
     if !lo.is_finite() {
@@ -286,7 +286,7 @@ fn log_range(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
 }
 
 /// 1-1.5-2-3-4-5-7 times powers of ten inside the range: tick labels a reader can use.
-fn log_ticks(range: &std::ops::Range<f64>) -> Vec<f64> {
+pub(crate) fn log_ticks(range: &std::ops::Range<f64>) -> Vec<f64> {
     let mut ticks = Vec::new();
     let mut decade = 10f64.powf(range.start.log10().floor());
     while decade <= range.end {
@@ -301,7 +301,7 @@ fn log_ticks(range: &std::ops::Range<f64>) -> Vec<f64> {
     ticks
 }
 
-fn tick_label(v: &f64) -> String {
+pub(crate) fn tick_label(v: &f64) -> String {
     format!("{v:.3}").trim_end_matches('0').trim_end_matches('.').to_string()
 }
 

@@ -36,7 +36,10 @@ impl TableSource {
     /// A lazy scan of every part; dictionary strings (read as Categorical) are cast to String.
     pub fn scan(&self) -> PolarsResult<LazyFrame> {
         let paths: Vec<PlRefPath> = self.parts.iter().map(|p| PlRefPath::from(p.to_string_lossy().as_ref())).collect();
-        let lf = LazyFrame::scan_parquet_files(paths.into_iter().collect(), ScanArgsParquet::default())?;
+        // a run's tables have no partition columns, also when the run sits under a hive-style
+        // path (`knob=.../level=...` of a ladder or study): polars would add them from the path
+        let args = ScanArgsParquet { hive_options: HiveOptions::new_disabled(), ..Default::default() };
+        let lf = LazyFrame::scan_parquet_files(paths.into_iter().collect(), args)?;
         let casts: Vec<Expr> = self
             .schema
             .iter()

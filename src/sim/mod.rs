@@ -92,10 +92,16 @@ pub fn run(scene: &Scene, source: &SceneSource, out: &Path, options: &RunOptions
     pool.install(|| Runner::new(scene, source, &report, options).run(run_dir, None))
 }
 
-/// What makes two resolved scenes the same run: everything but the path they were read from,
-/// as JSON text (compared as text: floats written by the same code compare exactly).
-fn identity(scene: &Scene) -> String {
-    let mut value = serde_json::to_value(scene).expect("a resolved scene serializes");
+/// What makes two resolved scenes the same run: everything but the path they were read from
+/// and the overrides that made it, as JSON text (compared as text: floats written by the same
+/// code compare exactly).
+pub fn identity(scene: &Scene) -> String {
+    identity_of_value(&serde_json::to_value(scene).expect("a resolved scene serializes"))
+}
+
+/// [`identity`] of a resolved scene as JSON (a manifest's `scene`).
+pub fn identity_of_value(scene: &serde_json::Value) -> String {
+    let mut value = scene.clone();
     if let Some(map) = value.as_object_mut() {
         map.remove("source_file");
         map.remove("overrides");

@@ -9,6 +9,7 @@ mod fates;
 mod fixtures;
 mod fuzz_scenes;
 mod interop;
+mod ladder;
 mod overrides;
 mod pipeline;
 mod resume;

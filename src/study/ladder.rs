@@ -1,0 +1,356 @@
+//! The ladder of fidelity levels: error against run time (docs/error-vs-runtime.md).
+//!
+//! A ladder file names a base scene, the overrides every point shares, the pipeline, and per
+//! knob its levels (each a list of overrides) with one reference level. Levels whose overrides
+//! are the same (every knob's reference is usually the base scene itself) share one run. Each
+//! run goes to `OUT/knob=K/level=L/` (the shared base to `OUT/knob=reference/level=reference/`)
+//! and is simulated, resumed or kept ([`super::execute`]). The report has one row per (knob,
+//! level): its cost (wall time, particle- and sphere-steps, simulated time), and for each metric
+//! its value, its standard error, its difference from the knob's reference level and that
+//! difference's standard error, sqrt(se^2 + se_ref^2) (the runs are independent); a point that
+//! stopped unstable is a row with its cause. Written as `report.{parquet,csv,md}` and one figure
+//! per metric: |difference| against wall time, log axes, one series per knob.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use polars::prelude::*;
+use serde::Deserialize;
+use serde_json::Value;
+
+use super::{RunResult, RunSpec};
+use crate::error::{Error, InputError};
+use crate::scene::overrides::{self, Override};
+use crate::sim::RunOptions;
+
+/// A ladder file (YAML).
+#[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct LadderSpec {
+    #[serde(default)]
+    pub description: Option<String>,
+    /// The base scene, relative to the ladder file.
+    pub scene: String,
+    /// Overrides every point takes (KEY=VALUE, as `simulate --set`).
+    #[serde(default)]
+    pub set: Vec<String>,
+    /// The pipeline each run is analysed with, relative to the ladder file.
+    pub pipeline: String,
+    /// Its parameters (NAME=VALUE, as `pipeline --set`).
+    #[serde(default)]
+    pub pipeline_set: Vec<String>,
+    /// Per knob: its levels and which one is the reference.
+    pub knobs: BTreeMap<String, KnobSpec>,
+}
+
+#[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct KnobSpec {
+    /// What the knob trades, in a sentence.
+    #[serde(default)]
+    pub doc: Option<String>,
+    /// The level the others are compared with.
+    pub reference: String,
+    /// Level name to its overrides (an empty list: the base scene).
+    pub levels: BTreeMap<String, Vec<String>>,
+}
+
+/// One row of the report before its numbers: a knob at a level, and its run.
+#[derive(Debug, Clone)]
+pub struct Point {
+    pub knob: String,
+    pub level: String,
+    pub reference: bool,
+    pub run: usize,
+}
+
+/// The planned ladder: its runs (shared between points with the same overrides) and points.
+#[derive(Debug, Clone)]
+pub struct Ladder {
+    pub runs: Vec<RunSpec>,
+    pub points: Vec<Point>,
+}
+
+/// The scalar metrics of the report, as summary.json names them.
+pub const METRICS: [&str; 6] = ["efficiency", "undersize_recovery", "d25_mm", "d50_mm", "d75_mm", "imperfection"];
+
+fn is_identifier(s: &str) -> bool {
+    !s.is_empty() && s.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '.' || c == '-')
+}
+
+/// Reads and plans a ladder file; runs go under `out`.
+pub fn plan(file: &Path, out: &Path) -> Result<Ladder, Error> {
+    let text = std::fs::read_to_string(file)
+        .map_err(|e| InputError::new(file, "", format!("cannot read the ladder file: {e}")))?;
+    let spec: LadderSpec = crate::yaml::parse(file, &text)?;
+    let index = crate::yaml::LocationIndex::build(&text);
+    let here = file.parent().unwrap_or(Path::new("."));
+    let fail = |path: &str, why: String| -> Error { InputError::new(file, path, why).at(index.locate(path)).into() };
+    let parse_sets = |path: &str, sets: &[String]| -> Result<Vec<Override>, Error> {
+        sets.iter()
+            .enumerate()
+            .map(|(i, s)| overrides::parse(s).map_err(|e| fail(&format!("{path}[{i}]"), e.message)))
+            .collect()
+    };
+    let common = parse_sets("set", &spec.set)?;
+    let pipeline_sets = spec
+        .pipeline_set
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            crate::pipeline::parse_override(s)
+                .map_err(|_| fail(&format!("pipeline_set[{i}]"), format!("`{s}`: expected NAME=VALUE")))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let scene = here.join(&spec.scene);
+    let pipeline = here.join(&spec.pipeline);
+    if spec.knobs.is_empty() {
+        return Err(fail("knobs", "expected at least one knob".into()));
+    }
+    let mut runs: Vec<RunSpec> = Vec::new();
+    let mut keys: Vec<Vec<String>> = Vec::new();
+    let mut points = Vec::new();
+    for (knob, k) in &spec.knobs {
+        let path = format!("knobs.{knob}");
+        if !is_identifier(knob) {
+            return Err(fail(&path, "a knob name is letters, digits, `_`, `-` and `.`: it names a directory".into()));
+        }
+        if !k.levels.contains_key(&k.reference) {
+            return Err(fail(&format!("{path}.reference"), format!("`{}` is not one of its levels", k.reference)));
+        }
+        for (level, sets) in &k.levels {
+            let lpath = format!("{path}.levels.{level}");
+            if !is_identifier(level) {
+                return Err(fail(
+                    &lpath,
+                    "a level name is letters, digits, `_`, `-` and `.`: it names a directory".into(),
+                ));
+            }
+            let own = parse_sets(&lpath, sets)?;
+            let key: Vec<String> = own.iter().map(|o| o.text.clone()).collect();
+            let run = match keys.iter().position(|k| *k == key) {
+                Some(i) => i,
+                None => {
+                    let dir = if key.is_empty() {
+                        out.join("knob=reference").join("level=reference")
+                    } else {
+                        out.join(format!("knob={knob}")).join(format!("level={level}"))
+                    };
+                    let mut all = common.clone();
+                    all.extend(own);
+                    // the point must be a valid, stable scene: refuse the ladder before any run
+                    let (point, _) = crate::scene::load_with(&scene, &all)?;
+                    crate::check::require_stable(&crate::check::report(&point)).map_err(|e| {
+                        fail(&lpath, format!("this level's scene is refused by the time-step check ({e}); loosen `stability` in its overrides if that is the point"))
+                    })?;
+                    runs.push(RunSpec {
+                        dir,
+                        scene: scene.clone(),
+                        sets: all,
+                        pipeline: pipeline.clone(),
+                        pipeline_sets: pipeline_sets.clone(),
+                    });
+                    keys.push(key);
+                    runs.len() - 1
+                }
+            };
+            points.push(Point { knob: knob.clone(), level: level.clone(), reference: *level == k.reference, run });
+        }
+    }
+    // the shared base run first: every knob's difference needs it
+    if let Some(base) = keys.iter().position(Vec::is_empty).filter(|&i| i > 0) {
+        let run = runs.remove(base);
+        runs.insert(0, run);
+        for p in &mut points {
+            p.run = match p.run {
+                r if r == base => 0,
+                r if r < base => r + 1,
+                r => r,
+            };
+        }
+    }
+    Ok(Ladder { runs, points })
+}
+
+/// Runs every run of the ladder (in order; each simulated, resumed or kept), then writes the
+/// report into `out`. A point that cannot run is a row with its cause; the ladder goes on.
+pub fn run(file: &Path, out: &Path, options: &RunOptions) -> Result<PathBuf, Error> {
+    let ladder = plan(file, out)?;
+    let mut results = Vec::with_capacity(ladder.runs.len());
+    for (i, spec) in ladder.runs.iter().enumerate() {
+        if !options.quiet {
+            eprintln!("ladder: run {} of {}: {}", i + 1, ladder.runs.len(), spec.dir.display());
+        }
+        let result = super::execute(spec, options)?;
+        if result.status == "interrupted" {
+            return Err(Error::Run(format!(
+                "{}; the ladder resumes from there when started again",
+                result.error.unwrap_or_default()
+            )));
+        }
+        results.push(result);
+    }
+    write_report(&ladder, &results, out)
+}
+
+/// The report table: one row per point.
+pub fn report_frame(ladder: &Ladder, results: &[RunResult]) -> PolarsResult<DataFrame> {
+    let metric = |r: &RunResult, name: &str| -> (Option<f64>, Option<f64>) {
+        let s = r.summary.as_ref();
+        let get = |k: &str| s.and_then(|s| s.get(k)).and_then(Value::as_f64).filter(|v| v.is_finite());
+        (get(name), get(&format!("{name}_se")))
+    };
+    let reference_of = |knob: &str| ladder.points.iter().find(|p| p.knob == knob && p.reference).map(|p| p.run);
+    let mut columns: Vec<Column> = Vec::new();
+    let text = |name: &str, f: &dyn Fn(&Point, &RunResult) -> Option<String>| -> Column {
+        let v: Vec<Option<String>> = ladder.points.iter().map(|p| f(p, &results[p.run])).collect();
+        Column::new(name.into(), v)
+    };
+    let number = |name: &str, f: &dyn Fn(&Point, &RunResult) -> Option<f64>| -> Column {
+        let v: Vec<Option<f64>> = ladder.points.iter().map(|p| f(p, &results[p.run])).collect();
+        Column::new(name.into(), v)
+    };
+    columns.push(text("knob", &|p, _| Some(p.knob.clone())));
+    columns.push(text("level", &|p, _| Some(p.level.clone())));
+    columns.push(Column::new("reference".into(), ladder.points.iter().map(|p| p.reference).collect::<Vec<bool>>()));
+    columns.push(text("status", &|_, r| Some(r.status.clone())));
+    columns.push(text("cause", &|_, r| r.error.clone()));
+    columns.push(text("overrides", &|p, _| {
+        Some(ladder.runs[p.run].sets.iter().map(|o| o.text.clone()).collect::<Vec<_>>().join(" "))
+    }));
+    let m = |r: &RunResult| r.manifest.clone();
+    columns.push(number("wall_time_s", &|_, r| m(r).map(|m| m.wall_time_s)));
+    columns.push(number("simulated_time_s", &|_, r| m(r).map(|m| m.simulated_time_s)));
+    columns.push(number("particle_steps", &|_, r| m(r).map(|m| m.particle_steps as f64)));
+    columns.push(number("sphere_steps", &|_, r| m(r).map(|m| m.sphere_steps as f64)));
+    columns.push(number("window_start_s", &|_, r| r.summary.as_ref()?.get("steady_window_s")?.get(0)?.as_f64()));
+    columns.push(number("window_end_s", &|_, r| r.summary.as_ref()?.get("steady_window_s")?.get(1)?.as_f64()));
+    for name in METRICS {
+        columns.push(number(name, &|_, r| metric(r, name).0));
+        columns.push(number(&format!("{name}_se"), &|_, r| metric(r, name).1));
+        columns.push(number(&format!("{name}_diff"), &|p, r| {
+            let reference = &results[reference_of(&p.knob)?];
+            Some(metric(r, name).0? - metric(reference, name).0?)
+        }));
+        columns.push(number(&format!("{name}_diff_se"), &|p, r| {
+            if p.reference {
+                return Some(0.0);
+            }
+            let reference = &results[reference_of(&p.knob)?];
+            Some(metric(r, name).1?.hypot(metric(reference, name).1?))
+        }));
+    }
+    DataFrame::new(ladder.points.len(), columns)
+}
+
+fn write_report(ladder: &Ladder, results: &[RunResult], out: &Path) -> Result<PathBuf, Error> {
+    let mut df = report_frame(ladder, results).map_err(|e| Error::Run(format!("the ladder's report: {e}")))?;
+    std::fs::create_dir_all(out).map_err(|e| Error::io(format!("cannot create {}", out.display()), e))?;
+    let metadata = vec![("screenflow.ladder.points".to_string(), ladder.points.len().to_string())];
+    for format in [crate::pipeline::spec::TableFormat::Parquet, crate::pipeline::spec::TableFormat::Csv] {
+        crate::pipeline::output::write_table(&df, out, "report", format, &metadata)?;
+    }
+    let md = markdown(&mut df);
+    let path = out.join("report.md");
+    std::fs::write(&path, md).map_err(|e| Error::io(format!("cannot write {}", path.display()), e))?;
+    super::ladder_figures::draw(&df, &out.join("figures"))?;
+    Ok(out.to_path_buf())
+}
+
+/// The report as a Markdown table: cost and, per metric, value +- se and difference +- se.
+fn markdown(df: &mut DataFrame) -> String {
+    let s = |name: &str, i: usize| -> String {
+        df.column(name)
+            .ok()
+            .and_then(|c| c.get(i).ok())
+            .map(|v| v.to_string().trim_matches('"').to_string())
+            .unwrap_or_default()
+    };
+    let f = |name: &str, i: usize| -> Option<f64> { df.column(name).ok()?.f64().ok()?.get(i) };
+    let mut md = String::from("| knob | level | status | wall time (s) | sim. time (s) |");
+    for m in METRICS {
+        let _ = write!(md, " {m} | diff |");
+    }
+    md.push('\n');
+    md.push_str(&"| --- ".repeat(5 + 2 * METRICS.len()));
+    md.push_str("|\n");
+    for i in 0..df.height() {
+        let reference = if s("reference", i) == "true" { " (reference)" } else { "" };
+        let _ = write!(
+            md,
+            "| {} | {}{reference} | {} | {} | {} |",
+            s("knob", i),
+            s("level", i),
+            s("status", i),
+            f("wall_time_s", i).map_or("".into(), |v| format!("{v:.0}")),
+            f("simulated_time_s", i).map_or("".into(), |v| format!("{v:.2}")),
+        );
+        for m in METRICS {
+            let pm = |v: Option<f64>, e: Option<f64>| match (v, e) {
+                (Some(v), Some(e)) => format!("{v:.4} +- {e:.4}"),
+                (Some(v), None) => format!("{v:.4}"),
+                _ => String::new(),
+            };
+            let _ = write!(
+                md,
+                " {} | {} |",
+                pm(f(m, i), f(&format!("{m}_se"), i)),
+                pm(f(&format!("{m}_diff"), i), f(&format!("{m}_diff_se"), i))
+            );
+        }
+        md.push('\n');
+    }
+    md
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn result(status: &str, summary: Option<Value>) -> RunResult {
+        RunResult { status: status.into(), error: None, manifest: None, summary }
+    }
+
+    /// Two synthetic summaries: the difference and its standard error by hand, 0.52 - 0.48 =
+    /// 0.04 with sqrt(0.03^2 + 0.04^2) = 0.05; the reference row differs by 0 with se 0; a
+    /// metric missing from one summary has no difference; an unstable point has none at all.
+    #[test]
+    fn differences_and_their_errors_by_hand() {
+        let spec = |dir: &str| RunSpec {
+            dir: dir.into(),
+            scene: "s.yaml".into(),
+            sets: Vec::new(),
+            pipeline: "p.yaml".into(),
+            pipeline_sets: Vec::new(),
+        };
+        let ladder = Ladder {
+            runs: vec![spec("a"), spec("b"), spec("c")],
+            points: vec![
+                Point { knob: "k".into(), level: "ref".into(), reference: true, run: 0 },
+                Point { knob: "k".into(), level: "fast".into(), reference: false, run: 1 },
+                Point { knob: "k".into(), level: "broken".into(), reference: false, run: 2 },
+            ],
+        };
+        let results = vec![
+            result(
+                "complete",
+                Some(serde_json::json!({"efficiency": 0.48, "efficiency_se": 0.03, "d50_mm": 6.0, "d50_mm_se": 0.2})),
+            ),
+            result("complete", Some(serde_json::json!({"efficiency": 0.52, "efficiency_se": 0.04, "d50_mm": null}))),
+            result("unstable", None),
+        ];
+        let df = report_frame(&ladder, &results).unwrap();
+        let col = |name: &str| df.column(name).unwrap().f64().unwrap().iter().collect::<Vec<_>>();
+        let diff = col("efficiency_diff");
+        let se = col("efficiency_diff_se");
+        assert_eq!(diff[0], Some(0.0));
+        assert_eq!(se[0], Some(0.0));
+        assert!((diff[1].unwrap() - 0.04).abs() < 1e-15);
+        assert!((se[1].unwrap() - 0.05).abs() < 1e-15);
+        assert_eq!(diff[2], None);
+        assert_eq!(col("d50_mm_diff")[1], None, "no d50 in the fast point's summary");
+        let status: Vec<_> = df.column("status").unwrap().str().unwrap().iter().collect();
+        assert_eq!(status, vec![Some("complete"), Some("complete"), Some("unstable")]);
+    }
+}

@@ -1,0 +1,116 @@
+//! Many runs of one question: each a scene with its overrides, simulated (or resumed, or found
+//! complete) into a directory of its own, then analysed by a pipeline. A ladder of fidelity
+//! levels ([`ladder`]) is such a set of runs with a report of error against run time.
+//!
+//! Idempotent and resumable: a complete run of the same scene is kept; an interrupted one
+//! resumes from its newest checkpoint; one that stopped unstable (a guard stop) is a result, the
+//! cause kept; a run without a checkpoint starts again. The pipeline runs again only when its
+//! summary is older than the run.
+
+pub mod ladder;
+pub mod ladder_figures;
+
+use std::path::{Path, PathBuf};
+
+use serde_json::Value;
+
+use crate::error::Error;
+use crate::output::manifest::{Manifest, Status};
+use crate::scene::overrides::Override;
+use crate::sim::{self, RunOptions, SceneSource};
+
+/// One run of a study: where it goes and what it is.
+#[derive(Debug, Clone)]
+pub struct RunSpec {
+    pub dir: PathBuf,
+    pub scene: PathBuf,
+    pub sets: Vec<Override>,
+    pub pipeline: PathBuf,
+    pub pipeline_sets: Vec<(String, String)>,
+}
+
+/// What became of a run.
+#[derive(Debug, Clone)]
+pub struct RunResult {
+    /// `complete`, `unstable` (a guard stop), `no_result` (the pipeline refused: no steady
+    /// window), `failed` (anything else), `interrupted`.
+    pub status: String,
+    /// The cause, when it is not complete.
+    pub error: Option<String>,
+    pub manifest: Option<Manifest>,
+    /// summary.json of the pipeline, when it ran.
+    pub summary: Option<Value>,
+}
+
+fn read_manifest(dir: &Path) -> Option<Manifest> {
+    let text = std::fs::read_to_string(dir.join("manifest.json")).ok()?;
+    serde_json::from_str(&text).ok()
+}
+
+/// The scene as JSON, written and parsed back as a manifest's is: serde_json parses some floats
+/// to the neighbouring double, the same for the same text, so the two compare exactly.
+fn as_read_back(scene: &crate::scene::Scene) -> Value {
+    let text = serde_json::to_string(scene).expect("a resolved scene serializes");
+    serde_json::from_str(&text).expect("what serde_json writes it reads")
+}
+
+fn is_guard_stop(message: &str) -> bool {
+    message.contains("went unstable")
+}
+
+/// Simulates (or resumes, or keeps) the run and runs its pipeline.
+pub fn execute(spec: &RunSpec, options: &RunOptions) -> Result<RunResult, Error> {
+    let (scene, text) = crate::scene::load_with(&spec.scene, &spec.sets)?;
+    let source = SceneSource { text, ..SceneSource::read(&spec.scene)? };
+    let existing = read_manifest(&spec.dir);
+    if let Some(m) = &existing
+        && sim::identity_of_value(&m.scene) != sim::identity_of_value(&as_read_back(&scene))
+    {
+        return Err(Error::Refused(format!(
+            "{} holds a run of another scene: remove it to run this point",
+            spec.dir.display()
+        )));
+    }
+    let outcome = match &existing {
+        Some(m) if m.status == Status::Complete => Ok(()),
+        Some(m) if m.status == Status::Failed && m.error.as_deref().is_some_and(is_guard_stop) => {
+            Err(Error::Run(m.error.clone().unwrap_or_default()))
+        }
+        Some(_) if crate::checkpoint::newest_valid(&spec.dir).0.is_some() => {
+            sim::resume(&spec.dir, None, options).map(|_| ())
+        }
+        _ => {
+            crate::output::RunDir::remove_previous(&spec.dir)?;
+            sim::run(&scene, &source, &spec.dir, options).map(|_| ())
+        }
+    };
+    let manifest = read_manifest(&spec.dir);
+    match outcome {
+        Ok(()) => {}
+        Err(Error::Interrupted { message, .. }) => {
+            return Ok(RunResult { status: "interrupted".into(), error: Some(message), manifest, summary: None });
+        }
+        Err(Error::Run(message)) => {
+            let status = if is_guard_stop(&message) { "unstable" } else { "failed" };
+            return Ok(RunResult { status: status.into(), error: Some(message), manifest, summary: None });
+        }
+        Err(other) => return Err(other),
+    }
+    let summary_path = spec.dir.join("metrics").join("summary.json");
+    let fresh = |p: &Path| -> Option<bool> {
+        let s = std::fs::metadata(p).ok()?.modified().ok()?;
+        let m = std::fs::metadata(spec.dir.join("manifest.json")).ok()?.modified().ok()?;
+        Some(s >= m)
+    };
+    if fresh(&summary_path) != Some(true) {
+        match crate::pipeline::run(&spec.pipeline, &spec.dir, None, &spec.pipeline_sets, false) {
+            Ok(_) => {}
+            Err(Error::Run(message)) => {
+                return Ok(RunResult { status: "no_result".into(), error: Some(message), manifest, summary: None });
+            }
+            Err(other) => return Err(other),
+        }
+    }
+    let summary = std::fs::read_to_string(&summary_path).ok().and_then(|t| serde_json::from_str(&t).ok());
+    Ok(RunResult { status: "complete".into(), error: None, manifest, summary })
+}

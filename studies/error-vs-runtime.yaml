@@ -1,0 +1,36 @@
+# Error against run time on the study's screen: the open-area 7 x 7 scene at 25 t/h (spheres),
+# 8 s simulated with a checkpoint every 0.25 s, analysed by pipelines/metrics.yaml; per knob
+# the levels to try, the scene itself being every knob's reference.
+#
+#   screenflow ladder studies/error-vs-runtime.yaml --out runs/error-vs-runtime
+#
+# Hours of runs: the command is resumable (complete runs are kept, an interrupted one resumes
+# from its checkpoint); results in docs/error-vs-runtime.md.
+description: error against run time, open-area 7 x 7 at 25 t/h
+scene: ../scenes/open-area-7x7.yaml
+set: [time.duration_s=8.0, outputs.checkpoint.interval_s=0.25]
+pipeline: ../pipelines/metrics.yaml
+knobs:
+  time_step:
+    doc: the time step as a fraction of the smallest Rayleigh time (the study's 5e-6 s is 8.6 % of 57.9 us)
+    reference: study
+    levels:
+      study: []
+      rayleigh_0.15: [time.dt_s=null, time.dt_rayleigh_fraction=0.15, stability.min_steps_per_contact=10]
+      rayleigh_0.22: [time.dt_s=null, time.dt_rayleigh_fraction=0.22, stability.min_steps_per_contact=8]
+  youngs_modulus:
+    doc: every Young's modulus scaled, the step kept at the study's 8.6 % of the (longer) Rayleigh time
+    reference: study
+    levels:
+      study: []
+      scale_0.5: [fidelity.youngs_modulus_scale=0.5, time.dt_s=null, time.dt_rayleigh_fraction=0.0863]
+      scale_0.3: [fidelity.youngs_modulus_scale=0.3, time.dt_s=null, time.dt_rayleigh_fraction=0.0863]
+      scale_0.1: [fidelity.youngs_modulus_scale=0.1, time.dt_s=null, time.dt_rayleigh_fraction=0.0863]
+  deck_profile:
+    doc: the plate (the scenes' 10 mm with straight walls; a sheet; 3 mm; 10 mm tapered by 5 degrees)
+    reference: study
+    levels:
+      study: []
+      sheet: [deck.thickness_mm=0]
+      plate_3mm: [deck.thickness_mm=3]
+      taper_5deg: [deck.apertures.taper_deg=5]

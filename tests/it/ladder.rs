@@ -1,0 +1,84 @@
+//! The ladder of fidelity levels (tests/ladders/smoke.yaml): every point runs or is kept, an
+//! unstable one is a row with its cause, the report's numbers are the runs' own, and a second
+//! invocation runs nothing again.
+
+use crate::clump_screen::duckdb_rows;
+use crate::common::{scratch, screenflow, stderr};
+
+#[test]
+fn the_ladder_reports_error_against_run_time() {
+    let out = scratch("ladder-smoke");
+    let args = ["ladder", "tests/ladders/smoke.yaml", "--out", out.to_str().unwrap(), "--quiet"];
+    let first = screenflow(&args);
+    assert_eq!(first.status.code(), Some(0), "{}", stderr(&first));
+    for f in ["report.parquet", "report.csv", "report.md", "figures/efficiency.png", "figures/d50_mm.png"] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    // one row per (knob, level): 3 + 2 + 2, the three reference rows sharing one run
+    let rows =
+        duckdb_rows(&out, "SELECT knob, level, status, reference FROM 'RUN/report.parquet' ORDER BY knob, level");
+    assert_eq!(rows.len(), 7, "{rows:?}");
+    assert!(out.join("knob=reference/level=reference/manifest.json").exists());
+    let unstable = duckdb_rows(&out, "SELECT status, cause FROM 'RUN/report.parquet' WHERE level = 'rayleigh_0.9'");
+    assert!(unstable[0].starts_with("unstable") && unstable[0].contains("went unstable"), "{unstable:?}");
+    for (knob, level) in [("time_step", "rayleigh_0.15"), ("youngs_modulus", "scale_0.5"), ("deck_profile", "sheet")] {
+        let dir = out.join(format!("knob={knob}/level={level}"));
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("metrics/summary.json")).unwrap()).unwrap();
+        let reference: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(out.join("knob=reference/level=reference/metrics/summary.json")).unwrap(),
+        )
+        .unwrap();
+        let manifest: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("manifest.json")).unwrap()).unwrap();
+        let row = duckdb_rows(
+            &out,
+            &format!(
+                "SELECT status, wall_time_s, particle_steps, efficiency, efficiency_se, efficiency_diff, efficiency_diff_se, \
+                 undersize_recovery_diff FROM 'RUN/report.parquet' WHERE knob = '{knob}' AND level = '{level}'"
+            ),
+        );
+        let v: Vec<&str> = row[0].split_whitespace().collect();
+        assert_eq!(v[0], "complete", "{knob} {level}: {row:?}");
+        let num = |i: usize| v[i].parse::<f64>().unwrap();
+        assert_eq!(num(1), manifest["wall_time_s"].as_f64().unwrap());
+        assert_eq!(num(2), manifest["particle_steps"].as_f64().unwrap());
+        let (e, e_se) = (summary["efficiency"].as_f64().unwrap(), summary["efficiency_se"].as_f64().unwrap());
+        let (r, r_se) = (reference["efficiency"].as_f64().unwrap(), reference["efficiency_se"].as_f64().unwrap());
+        assert_eq!(num(3), e);
+        assert_eq!(num(4), e_se);
+        assert!((num(5) - (e - r)).abs() < 1e-15, "{knob}: diff");
+        assert!((num(6) - e_se.hypot(r_se)).abs() < 1e-15, "{knob}: diff se");
+        let recovery =
+            summary["undersize_recovery"].as_f64().unwrap() - reference["undersize_recovery"].as_f64().unwrap();
+        assert!((num(7) - recovery).abs() < 1e-15);
+    }
+    // a second invocation keeps every run: nothing is simulated again
+    let stamp = |p: &str| std::fs::metadata(out.join(p)).unwrap().modified().unwrap();
+    let before = stamp("knob=time_step/level=rayleigh_0.15/manifest.json");
+    let again = screenflow(&args);
+    assert_eq!(again.status.code(), Some(0), "{}", stderr(&again));
+    assert_eq!(stamp("knob=time_step/level=rayleigh_0.15/manifest.json"), before);
+}
+
+#[test]
+fn a_bad_ladder_is_refused_before_anything_runs() {
+    let dir = scratch("ladder-bad");
+    let file = dir.join("bad.yaml");
+    let text = std::fs::read_to_string(crate::common::repo().join("tests/ladders/smoke.yaml"))
+        .unwrap()
+        .replace(
+            "scene: ../../scenes/smoke.yaml",
+            &format!("scene: {}", crate::common::repo().join("scenes/smoke.yaml").display()),
+        )
+        .replace(
+            "pipeline: ../pipelines/good/fixed_window.yaml",
+            &format!("pipeline: {}", crate::common::repo().join("tests/pipelines/good/fixed_window.yaml").display()),
+        )
+        .replace("sheet: [deck.thickness_mm=0]", "sheet: [deck.thickness_mm=-1]");
+    std::fs::write(&file, text).unwrap();
+    let out = screenflow(&["ladder", file.to_str().unwrap(), "--out", dir.join("out").to_str().unwrap(), "--quiet"]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("deck.thickness_mm = -1"), "{}", stderr(&out));
+    assert!(!dir.join("out").exists(), "nothing ran");
+}
