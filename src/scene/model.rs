@@ -39,6 +39,8 @@ pub struct Scene {
     pub particles: Option<InitialParticles>,
     pub stability: Stability,
     pub outputs: Outputs,
+    /// Left out of the JSON when no shortcut is taken (a run's files say only what it did).
+    #[serde(skip_serializing_if = "Fidelity::is_none")]
     pub fidelity: Fidelity,
     /// The `--set KEY=VALUE` overrides the scene was read with, in order.
     #[serde(skip_serializing_if = "Vec::is_empty")]
@@ -293,6 +295,12 @@ pub struct Fidelity {
     pub youngs_modulus_scale: f64,
     /// The time step as a fraction of the smallest Rayleigh time, when the scene gave it so.
     pub dt_rayleigh_fraction: Option<f64>,
+}
+
+impl Fidelity {
+    pub fn is_none(&self) -> bool {
+        self.youngs_modulus_scale == 1.0 && self.dt_rayleigh_fraction.is_none()
+    }
 }
 
 #[derive(Debug, Clone, Serialize)]

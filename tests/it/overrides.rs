@@ -64,12 +64,14 @@ fn each_override_changes_exactly_what_it_says() {
     assert_eq!(changed(&["time.duration_s=1"]), set_of(&[".duration_s", ".steps", ".feed.stop_s"]));
     assert_eq!(
         changed(&["time.dt_s=null", "time.dt_rayleigh_fraction=0.08"]),
-        set_of(&[".dt_s", ".steps", ".fidelity.dt_rayleigh_fraction"])
+        // the fidelity section appears in the resolved scene when a shortcut is taken
+        set_of(&[".dt_s", ".steps", ".fidelity.dt_rayleigh_fraction", ".fidelity.youngs_modulus_scale"])
     );
     assert_eq!(
         changed(&["fidelity.youngs_modulus_scale=0.5"]),
         set_of(&[
             ".fidelity.youngs_modulus_scale",
+            ".fidelity.dt_rayleigh_fraction",
             ".materials[*].youngs_modulus_pa",
             ".materials[*].shear_modulus_pa",
             ".interactions[*].effective_youngs_pa",
