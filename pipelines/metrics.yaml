@@ -3,6 +3,7 @@
 # batch-means standard error, and the window length a target precision would need.
 #
 #   screenflow pipeline pipelines/metrics.yaml --run RUN_DIR [--out DIR] [--set cut_size_mm=10.5]
+#     [--set window_start_s=2 --set window_end_s=5]   (a window you choose, judged but not detected)
 #
 # Needs only RUN_DIR/manifest.json and RUN_DIR/events/ (states and diagnostics are optional).
 description: >
@@ -59,6 +60,16 @@ params:
     default: 0.1
     min: 0.0
     doc: width of the residence-time histogram bins, s
+  window_start_s:
+    type: float
+    default: null
+    min: 0.0
+    doc: the steady window's start in s when you know it (no detection; the balance tests become its verdict in summary.json); null = detected
+  window_end_s:
+    type: float
+    default: null
+    min: 0.0
+    doc: the steady window's end in s; null = the end of the last complete bin while the feed runs
   target_rel_se:
     type: float
     default: 0.01
@@ -75,6 +86,8 @@ steps:
       min_vibration_periods: $min_vibration_periods
       noise_sigmas: $noise_sigmas
       batches: $batches
+      window_start_s: $window_start_s
+      window_end_s: $window_end_s
   fates:
     fates:
       window: {steady_state: steady_state}

@@ -74,6 +74,8 @@ impl Kind {
                 kv("min_vibration_periods", s.min_vibration_periods.to_string()),
                 kv("noise_sigmas", s.noise_sigmas.to_string()),
                 kv("batches", s.batches.to_string()),
+                kv("window_start_s", s.window_start_s.map_or("detected".into(), |t| t.to_string())),
+                kv("window_end_s", s.window_end_s.map_or("end of the feed".into(), |t| t.to_string())),
             ],
             Kind::Fates { window: w, .. } => vec![kv("window", window(w))],
             Kind::Partition { .. } => vec![],
@@ -533,9 +535,36 @@ fn resolve_step(
                     format!("at least 2 batches are needed for a standard error (and at most 100000), not {batches}"),
                 );
             }
+            let mut given = |key: &str, param: &Option<super::spec::Param<f64>>| -> Option<f64> {
+                let key = format!("{path}.{key}");
+                let v = match param.as_ref().map(|v| params.value(file, index, &key, v)) {
+                    Some(Ok(v)) => v,
+                    Some(Err(e)) => {
+                        p.push(e);
+                        None
+                    }
+                    None => None,
+                };
+                if let Some(t) = v.filter(|t| !(t.is_finite() && *t >= 0.0)) {
+                    p.err(&key, format!("a time >= 0 s, not {t}"));
+                }
+                v
+            };
+            let window_start_s = given("window_start_s", &s.window_start_s);
+            let window_end_s = given("window_end_s", &s.window_end_s);
+            if let (Some(a), Some(b)) = (window_start_s, window_end_s)
+                && b <= a
+            {
+                p.err(
+                    &format!("{path}.window_end_s"),
+                    format!("the window must end after it starts ({a} s), not at {b} s"),
+                );
+            }
             Kind::SteadyState {
                 events: s.events.clone(),
                 settings: steady_state::Settings {
+                    window_start_s,
+                    window_end_s,
                     bin_s,
                     tolerance,
                     holdup_tolerance,

@@ -416,6 +416,13 @@ pub struct SteadyStateSpec {
     pub noise_sigmas: Option<Param<f64>>,
     /// Number of equal batches the window is split into for the error bars (batch means).
     pub batches: Param<u64>,
+    /// The window's start, s, when the user knows it: no detection, the tests still judged and
+    /// reported as the window's verdict. Absent or null: detected.
+    #[serde(default)]
+    pub window_start_s: Option<Param<f64>>,
+    /// The window's end, s. Absent or null: the end of the last complete bin while the feed runs.
+    #[serde(default)]
+    pub window_end_s: Option<Param<f64>>,
 }
 
 /// Which time window a step counts events in.

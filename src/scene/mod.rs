@@ -25,8 +25,8 @@ pub fn load(path: &Path) -> Result<Scene, Error> {
 /// same way, its errors without line and column: those would point into the effective text,
 /// not the file.
 pub fn parse(path: &Path, text: &str) -> Result<Scene, Error> {
-    let first = text.lines().next().unwrap_or_default();
-    let overridden = first.starts_with("# ") && first.contains(" --set ");
+    let sets = overrides::of_effective_text(text);
+    let overridden = sets.is_some();
     let strip = |mut e: InputError| {
         if overridden {
             e.location = None;
@@ -41,8 +41,8 @@ pub fn parse(path: &Path, text: &str) -> Result<Scene, Error> {
         set_dt(&mut scene, fraction)
             .map_err(|e| Error::Input(strip(e.at(index.locate("time.dt_rayleigh_fraction")))))?;
     }
-    if overridden {
-        scene.overrides = first.split(" --set ").skip(1).map(str::to_string).collect();
+    if let Some(sets) = sets {
+        scene.overrides = sets;
     }
     Ok(scene)
 }

@@ -130,9 +130,20 @@ pub fn apply(doc: &mut Value, overrides: &[Override]) -> Result<(), InputError> 
 pub fn effective_text(file: &Path, text: &str, overrides: &[Override]) -> Result<String, InputError> {
     let mut doc: Value = crate::yaml::parse(file, text)?;
     apply(&mut doc, overrides)?;
-    let sets: Vec<String> = overrides.iter().map(|o| format!("--set {}", o.text)).collect();
+    let sets: Vec<&str> = overrides.iter().map(|o| o.text.as_str()).collect();
+    let header = serde_json::json!({"file": file.display().to_string(), "set": sets});
     let body = serde_json::to_string_pretty(&doc).expect("a JSON value serializes");
-    Ok(format!("# {} {}\n{body}\n", file.display(), sets.join(" ")))
+    Ok(format!("{EFFECTIVE_MARKER}{header}\n{body}\n"))
+}
+
+/// The first line of an effective text: this marker, then a JSON object naming the file and the
+/// overrides (JSON: a value with a newline or a quote stays on the line).
+pub const EFFECTIVE_MARKER: &str = "# screenflow effective scene: ";
+
+/// The overrides named by an effective text's first line; None for any other text.
+pub fn of_effective_text(text: &str) -> Option<Vec<String>> {
+    let header: Value = serde_json::from_str(text.lines().next()?.strip_prefix(EFFECTIVE_MARKER)?).ok()?;
+    header.get("set")?.as_array()?.iter().map(|s| s.as_str().map(str::to_string)).collect()
 }
 
 #[cfg(test)]
@@ -175,5 +186,16 @@ mod tests {
         assert!(e.to_string().contains("has 1 items"), "{e}");
         let e = apply(&mut doc, &[parse("seed.value=3").unwrap()]).unwrap_err();
         assert!(e.to_string().contains("not a mapping"), "{e}");
+    }
+
+    /// The effective text names its overrides on its first line, whatever they hold (a newline,
+    /// a quote, ` --set `); a scene whose own first comment mentions `--set` is no effective text.
+    #[test]
+    fn the_effective_text_names_its_overrides_and_nothing_else_does() {
+        let sets = [parse("name='a\nb'").unwrap(), parse("seed=3").unwrap(), parse("x.note=\"y --set z=1\"").unwrap()];
+        let text = effective_text(Path::new("s.yaml"), "name: s\nseed: 1\nx: {note: n}\n", &sets).unwrap();
+        let named = of_effective_text(&text).unwrap();
+        assert_eq!(named, sets.iter().map(|o| o.text.clone()).collect::<Vec<_>>());
+        assert_eq!(of_effective_text("# run with: screenflow simulate s.yaml --set seed=2\nseed: 1\n"), None);
     }
 }

@@ -8,8 +8,11 @@
 //! vibration, at most `stroke` along each axis (|A d_k|, A the amplitude, d the unit stroke in
 //! deck axes). A particle's reach `r` is its radius (a clump's: its bounding radius).
 //! - It went *through* the plate once its centre was below the plate's top face, where the plate
-//!   is at that instant, inside the plate's outline: there the plate is solid or open, and a
-//!   centre cannot be inside the solid, so it is in (or below) an aperture.
+//!   is at that instant, inside the plate's outline, and above the underside or less than a
+//!   quarter of its reach below it: there the plate is solid or open, and a centre cannot be
+//!   inside the solid, so it is in an aperture (or just out of one). Deeper under the plate's
+//!   outline a particle may have been swept under it from past the end or a side: that is not
+//!   through.
 //! - It can no longer touch the plate when its centre is below the lowest reach of the underside
 //!   by more than `r` (z < -thickness - stroke_z - r), or beyond the farthest reach of the
 //!   discharge end by more than `r` (x > length + stroke_x + r).
@@ -32,6 +35,10 @@ use crate::output::rows::{Event, EventKind, LostReason};
 
 /// A particle whose centre is this far above the deck (deck frame z) has left the domain, m.
 pub const DOMAIN_HEIGHT_M: f64 = 2.0;
+
+/// How far below the underside, as a fraction of the reach, a centre inside the plate's outline
+/// still counts as having come through it (a sheet has no inside: the band is all there is).
+const THROUGH_BAND: f64 = 0.25;
 
 /// Where the plate is and how far the vibration moves it, in the deck's mean frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -70,11 +77,32 @@ pub enum Verdict {
 }
 
 impl DeckReach {
+    /// False when no particle of reach at least `r_min` at `d` (`p` relative to the plate now)
+    /// can get a verdict or start to be through the plate: every test of [`DeckReach::judge`]
+    /// is weaker with the smallest reach. The screen skips the ledger's record for the rest (a
+    /// bed's particles rest on the plate or fly above it: nearly all of them, every step).
+    #[inline]
+    pub fn may_change(&self, d: DVec3, p: DVec3, r_min: f64) -> bool {
+        let (l, w, s) = (self.length_m, self.width_m, self.stroke_m);
+        // `|`, not `||`: one branch instead of seven, mispredicted the less
+        (p.z < 0.0)
+            | (d.z < -self.thickness_m - s.z - r_min)
+            | (d.x > l + s.x + r_min)
+            | (d.x < -s.x - r_min)
+            | (d.y < -s.y - r_min)
+            | (d.y > w + s.y + r_min)
+            | (d.z > DOMAIN_HEIGHT_M)
+    }
+
     /// The fate of a particle at deck-frame centre `d` (mean frame), `p` the same centre relative
     /// to the plate where it is now, reach `r`, `through` as recorded before this step.
     pub fn judge(&self, d: DVec3, p: DVec3, r: f64, through: &mut bool) -> Verdict {
         let (l, w, s) = (self.length_m, self.width_m, self.stroke_m);
-        if !*through && p.z < 0.0 && p.x >= 0.0 && p.x <= l && p.y >= 0.0 && p.y <= w {
+        // Below the top face but not below the underside by more than a quarter of the reach: a
+        // centre cannot get under the plate from outside its outline without overlapping it by
+        // three quarters of its radius, and one step does not carry it across that band.
+        let in_plate = p.z < 0.0 && p.z >= -self.thickness_m - THROUGH_BAND * r;
+        if !*through && in_plate && p.x >= 0.0 && p.x <= l && p.y >= 0.0 && p.y <= w {
             *through = true;
         }
         let clear_below = d.z < -self.thickness_m - s.z - r;
@@ -103,12 +131,20 @@ pub struct Ledger {
     pub balance: MassBalance,
     class_count: usize,
     reach: Option<DeckReach>,
+    /// The smallest reach registered so far, m.
+    smallest_reach_m: f64,
 }
 
 impl Ledger {
     /// A ledger for `class_count` size classes; `reach` for a scene with a deck (fates are judged).
     pub fn new(class_count: usize, reach: Option<DeckReach>) -> Ledger {
-        Ledger { records: HashMap::new(), balance: MassBalance::default(), class_count: class_count.max(1), reach }
+        Ledger {
+            records: HashMap::new(),
+            balance: MassBalance::default(),
+            class_count: class_count.max(1),
+            reach,
+            smallest_reach_m: f64::INFINITY,
+        }
     }
 
     pub fn record(&self, id: u64) -> Option<&Record> {
@@ -130,6 +166,7 @@ impl Ledger {
         v: DVec3,
     ) -> Event {
         let record = Record { class, size_mm, mass_kg, reach_m, fed_s: t, touched_s: None, through: false, fate: None };
+        self.smallest_reach_m = self.smallest_reach_m.min(reach_m);
         let previous = self.records.insert(id, record);
         debug_assert!(previous.is_none(), "particle {id} registered twice");
         self.balance.fed_count += 1;
@@ -148,9 +185,33 @@ impl Ledger {
     }
 
     /// Judges particle `id` at mean-frame centre `d` (`p` relative to the plate now) at `t`:
-    /// its terminal event the step it reaches its fate, `Err(message)` when it escaped.
-    pub fn judge(&mut self, id: u64, t: f64, d: DVec3, p: DVec3, v: DVec3) -> Result<Option<Event>, String> {
-        let Some(reach) = self.reach else { return Ok(None) };
+    /// its terminal event the step it reaches its fate (with the velocity `v()`, asked for then
+    /// only), `Err(message)` when it escaped.
+    #[inline]
+    pub fn judge(
+        &mut self,
+        id: u64,
+        t: f64,
+        d: DVec3,
+        p: DVec3,
+        v: impl FnOnce() -> DVec3,
+    ) -> Result<Option<Event>, String> {
+        match self.reach {
+            Some(reach) if reach.may_change(d, p, self.smallest_reach_m) => self.judge_record(reach, id, t, d, p, v()),
+            _ => Ok(None),
+        }
+    }
+
+    #[inline(never)]
+    fn judge_record(
+        &mut self,
+        reach: DeckReach,
+        id: u64,
+        t: f64,
+        d: DVec3,
+        p: DVec3,
+        v: DVec3,
+    ) -> Result<Option<Event>, String> {
         let Some(record) = self.records.get_mut(&id) else { return Ok(None) };
         if record.fate.is_some() {
             return Ok(None);
@@ -254,6 +315,7 @@ impl Ledger {
                 4 => Some(EventKind::Lost),
                 _ => None,
             };
+            self.smallest_reach_m = self.smallest_reach_m.min(reach_m);
             self.records.insert(id, Record { class, size_mm, mass_kg, reach_m, fed_s, touched_s, through, fate });
         }
         let b = &mut self.balance;
@@ -381,6 +443,58 @@ mod tests {
         assert_eq!(k.judge(DVec3::new(0.3, 0.1, 2.5), DVec3::new(0.3, 0.1, 2.5), r, &mut side), Verdict::Escaped);
     }
 
+    /// A particle that fell off the discharge end is discharged, even when the plate, moving
+    /// forward by its stroke, is over its centre while it falls; a particle crossing a sheet's
+    /// plane inside the outline is through it.
+    #[test]
+    fn a_particle_swept_under_the_plate_did_not_come_through() {
+        let k = reach(0.003);
+        let r = 1.4e-3;
+        let mut through = false;
+        // past the end, below the underside; the plate forward by its stroke covers its x
+        let d = DVec3::new(0.9 + 0.5e-3, 0.1, -0.003 - 0.6e-3);
+        let p = d - DVec3::new(k.stroke_m.x, 0.0, 0.0);
+        assert!(p.x < 0.9);
+        assert_eq!(k.judge(d, p, r, &mut through), Verdict::OnDeck);
+        assert!(!through);
+        let below = DVec3::new(d.x, d.y, -0.003 - k.stroke_m.z - r - 1e-6);
+        assert_eq!(k.judge(below, below - (p - d), r, &mut through), Verdict::Fate(EventKind::Discharge, None));
+        let sheet = reach(0.0);
+        let mut crossed = false;
+        let at = DVec3::new(0.3, 0.1, -20e-6);
+        assert_eq!(sheet.judge(at, at, r, &mut crossed), Verdict::OnDeck);
+        assert!(crossed);
+    }
+
+    /// `may_change` never hides a verdict: on a lattice of centres and plate positions around
+    /// the deck, wherever `judge` changes anything (a fate, or the through flag), `may_change`
+    /// with a smaller or equal reach said so; and it does skip a particle resting on the plate.
+    #[test]
+    fn the_quick_test_never_hides_a_verdict() {
+        let k = reach(0.006);
+        let mut skipped = 0;
+        for r in [1.4e-3, 4.75e-3, 13.3e-3] {
+            for i in -10..=100 {
+                for j in -5..=35 {
+                    for m in -30..=30 {
+                        let d = DVec3::new(0.01 * f64::from(i), 0.01 * f64::from(j), 0.001 * f64::from(m));
+                        for shift in [-1.0, 0.0, 1.0] {
+                            let p = d - k.stroke_m * shift;
+                            let mut through = false;
+                            let changed = k.judge(d, p, r, &mut through) != Verdict::OnDeck || through;
+                            let quick = k.may_change(d, p, 1.4e-3);
+                            assert!(quick || !changed, "d {d:?} p {p:?} r {r}");
+                            skipped += usize::from(!quick);
+                        }
+                    }
+                }
+            }
+        }
+        assert!(skipped > 10_000, "{skipped}");
+        let resting = DVec3::new(0.3, 0.1, 1.4e-3);
+        assert!(!k.may_change(resting, resting, 1.4e-3));
+    }
+
     #[test]
     fn the_ledger_round_trips_a_checkpoint() {
         let mut l = Ledger::new(3, Some(reach(0.01)));
@@ -388,7 +502,7 @@ mod tests {
         l.feed(9, 0, 9.5, 1e-3, 4.75e-3, 0.6, DVec3::ZERO, DVec3::ZERO);
         assert!(l.touch(7, 0.7, DVec3::ZERO, DVec3::ZERO).is_some());
         assert!(l.touch(7, 0.8, DVec3::ZERO, DVec3::ZERO).is_none());
-        let e = l.judge(9, 0.9, DVec3::new(2.0, 0.1, 0.0), DVec3::new(2.0, 0.1, 0.0), DVec3::X).unwrap().unwrap();
+        let e = l.judge(9, 0.9, DVec3::new(2.0, 0.1, 0.0), DVec3::new(2.0, 0.1, 0.0), || DVec3::X).unwrap().unwrap();
         assert_eq!(e.kind, EventKind::Discharge);
         let mut enc = Encoder::default();
         l.save(&mut enc);

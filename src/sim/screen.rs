@@ -359,7 +359,7 @@ impl Screen {
         let plate_now = self.frame.to_deck(world.walls()[self.deck_wall].displacement());
         for (id, x, v) in particles_of(world) {
             let d = self.frame.to_deck(x);
-            match ledger.judge(id, t, d, d - plate_now, self.frame.to_deck(v)) {
+            match ledger.judge(id, t, d, d - plate_now, || self.frame.to_deck(v)) {
                 Ok(Some(event)) => {
                     events.push(event);
                     self.pending_remove.push(id);

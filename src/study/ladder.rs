@@ -116,6 +116,12 @@ pub fn plan(file: &Path, out: &Path) -> Result<Ladder, Error> {
         if !is_identifier(knob) {
             return Err(fail(&path, "a knob name is letters, digits, `_`, `-` and `.`: it names a directory".into()));
         }
+        if knob == "reference" {
+            return Err(fail(
+                &path,
+                "`reference` names the base scene's directory (knob=reference): choose another name".into(),
+            ));
+        }
         if !k.levels.contains_key(&k.reference) {
             return Err(fail(&format!("{path}.reference"), format!("`{}` is not one of its levels", k.reference)));
         }
@@ -235,7 +241,7 @@ pub fn report_frame(ladder: &Ladder, results: &[RunResult]) -> PolarsResult<Data
         }));
         columns.push(number(&format!("{name}_diff_se"), &|p, r| {
             if p.reference {
-                return Some(0.0);
+                return metric(r, name).0.map(|_| 0.0);
             }
             let reference = &results[reference_of(&p.knob)?];
             Some(metric(r, name).1?.hypot(metric(reference, name).1?))
@@ -350,6 +356,12 @@ mod tests {
         assert!((se[1].unwrap() - 0.05).abs() < 1e-15);
         assert_eq!(diff[2], None);
         assert_eq!(col("d50_mm_diff")[1], None, "no d50 in the fast point's summary");
+        assert_eq!(col("d50_mm_diff_se")[1], None);
+        let mut no_d50 = results.clone();
+        no_d50[0] = result("complete", Some(serde_json::json!({"efficiency": 0.48})));
+        let df = report_frame(&ladder, &no_d50).unwrap();
+        let se = df.column("d50_mm_diff_se").unwrap().f64().unwrap().get(0);
+        assert_eq!(se, None, "a reference without the metric has no difference, not one of 0 +- 0");
         let status: Vec<_> = df.column("status").unwrap().str().unwrap().iter().collect();
         assert_eq!(status, vec![Some("complete"), Some("complete"), Some("unstable")]);
     }

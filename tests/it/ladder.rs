@@ -65,7 +65,7 @@ fn the_ladder_reports_error_against_run_time() {
 fn a_bad_ladder_is_refused_before_anything_runs() {
     let dir = scratch("ladder-bad");
     let file = dir.join("bad.yaml");
-    let text = std::fs::read_to_string(crate::common::repo().join("tests/ladders/smoke.yaml"))
+    let good = std::fs::read_to_string(crate::common::repo().join("tests/ladders/smoke.yaml"))
         .unwrap()
         .replace(
             "scene: ../../scenes/smoke.yaml",
@@ -74,11 +74,17 @@ fn a_bad_ladder_is_refused_before_anything_runs() {
         .replace(
             "pipeline: ../pipelines/good/fixed_window.yaml",
             &format!("pipeline: {}", crate::common::repo().join("tests/pipelines/good/fixed_window.yaml").display()),
-        )
-        .replace("sheet: [deck.thickness_mm=0]", "sheet: [deck.thickness_mm=-1]");
-    std::fs::write(&file, text).unwrap();
-    let out = screenflow(&["ladder", file.to_str().unwrap(), "--out", dir.join("out").to_str().unwrap(), "--quiet"]);
-    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
-    assert!(stderr(&out).contains("deck.thickness_mm = -1"), "{}", stderr(&out));
-    assert!(!dir.join("out").exists(), "nothing ran");
+        );
+    // a level's scene that the scene rules refuse; a knob named like the base run's directory
+    for (text, words) in [
+        (good.replace("sheet: [deck.thickness_mm=0]", "sheet: [deck.thickness_mm=-1]"), "deck.thickness_mm = -1"),
+        (good.replace("  deck_profile:", "  reference:"), "`reference` names the base scene's directory"),
+    ] {
+        std::fs::write(&file, text).unwrap();
+        let out =
+            screenflow(&["ladder", file.to_str().unwrap(), "--out", dir.join("out").to_str().unwrap(), "--quiet"]);
+        assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+        assert!(stderr(&out).contains(words), "{}", stderr(&out));
+        assert!(!dir.join("out").exists(), "nothing ran");
+    }
 }

@@ -31,6 +31,10 @@
 //! `noise_sigmas: 0` gives the bare relative tolerances.
 //!
 //! The earliest such start gives the longest window, hence the smallest error bars.
+//!
+//! `window_start_s` (and `window_end_s`) given: that window is used as it is, with no detection;
+//! the tests above are judged on it (from the bin edge nearest its start) and reported as its
+//! `verdict`, so a run with no detected window can still be analysed, knowingly.
 
 use polars::prelude::*;
 use serde_json::{Value, json};
@@ -66,6 +70,9 @@ pub struct Settings {
     /// Counting-noise allowance in standard deviations (module docs); 0 = none.
     pub noise_sigmas: f64,
     pub batches: u32,
+    /// A window the user gives (module docs); None = detected, or ending with the feed.
+    pub window_start_s: Option<f64>,
+    pub window_end_s: Option<f64>,
 }
 
 /// How well a candidate window meets each criterion. Deviations are relative to the mean
@@ -127,7 +134,13 @@ pub fn run(ctx: &Ctx, events: &str, s: &Settings) -> PolarsResult<StepResult> {
         _ if ctx.run.feed_stop_s.is_none() && last_feed_s < data_end_s - 2.0 * s.bin_s => last_feed_s,
         _ => data_end_s,
     };
-    let n_bins = ((feed_end_s / s.bin_s) * (1.0 + 1e-12)).floor().max(0.0) as usize;
+    if let Some(end) = s.window_end_s.filter(|end| *end > data_end_s * (1.0 + 1e-12)) {
+        return Err(PolarsError::ComputeError(
+            format!("window_end_s = {end} s is past the end of the data ({data_end_s} s)").into(),
+        ));
+    }
+    let analysed_end_s = s.window_end_s.unwrap_or(feed_end_s);
+    let n_bins = ((analysed_end_s / s.bin_s) * (1.0 + 1e-12)).floor().max(0.0) as usize;
 
     let classes = ctx.class_sizes()?;
     let n_classes = classes.len();
@@ -295,12 +308,26 @@ pub fn run(ctx: &Ctx, events: &str, s: &Settings) -> PolarsResult<StepResult> {
             residence_s,
         });
     }
-    let chosen = candidates.iter().find(|c| c.score() <= 1.0).cloned();
-    let window = chosen.as_ref().map(|c| Window {
-        start_s: c.start_bin as f64 * s.bin_s,
-        end_s: n_bins as f64 * s.bin_s,
-        batches: s.batches,
+    let window_end_s = s.window_end_s.unwrap_or(n_bins as f64 * s.bin_s);
+    // A given start: the candidate of the nearest bin edge is its verdict, the window is the user's.
+    let given = s.window_start_s.map(|start| {
+        let k = ((start / s.bin_s).round() as usize).min(n_bins.saturating_sub(2));
+        (start, candidates.iter().find(|c| c.start_bin == k).cloned())
     });
+    let chosen = match &given {
+        Some((_, verdict)) => verdict.clone(),
+        None => candidates.iter().find(|c| c.score() <= 1.0).cloned(),
+    };
+    let window = match &given {
+        Some((start, _)) => {
+            (*start < window_end_s).then_some(Window { start_s: *start, end_s: window_end_s, batches: s.batches })
+        }
+        None => chosen.as_ref().map(|c| Window {
+            start_s: c.start_bin as f64 * s.bin_s,
+            end_s: window_end_s,
+            batches: s.batches,
+        }),
+    };
 
     // The rates table: every bin and class.
     let mut cols: [Vec<f64>; 7] = Default::default();
@@ -319,7 +346,7 @@ pub fn run(ctx: &Ctx, events: &str, s: &Settings) -> PolarsResult<StepResult> {
             cols[4].push(m[3] / s.bin_s);
             cols[5].push(out(m) / s.bin_s);
             cols[6].push(holdup_class[b * n_classes + ci]);
-            inside.push(chosen.as_ref().is_some_and(|w| b >= w.start_bin));
+            inside.push(window.is_some_and(|w| b as f64 * s.bin_s + 1e-9 * s.bin_s >= w.start_s));
         }
     }
     let bin_ends: Vec<f64> = bin_starts.iter().map(|t| t + s.bin_s).collect();
@@ -377,6 +404,50 @@ pub fn run(ctx: &Ctx, events: &str, s: &Settings) -> PolarsResult<StepResult> {
         info.insert("at_window".into(), describe(c));
     }
 
+    let reasons = |best: &Candidate| -> Vec<String> {
+        let mut why = Vec::new();
+        let pct = |x: f64| (x * 1000.0).round() / 10.0;
+        if best.imbalance > best.imbalance_allowed {
+            let (c, size) = classes[best.worst_class];
+            why.push(format!(
+                "class {c} ({} mm) has outflow {:.1} % off its inflow (tolerance {} %)",
+                (size * 1e6).round() / 1e6,
+                best.imbalance * 100.0,
+                pct(best.imbalance_allowed)
+            ));
+        }
+        if best.start_deviation > best.start_allowed || best.drift > best.drift_allowed {
+            why.push(format!(
+                "the hold-up is not stationary (start {:.1} % off its mean, tolerance {} %; drift {:.1} %, tolerance {} %)",
+                best.start_deviation * 100.0,
+                pct(best.start_allowed),
+                best.drift * 100.0,
+                pct(best.drift_allowed)
+            ));
+        }
+        if best.min_length_s > best.length_s {
+            why.push(format!(
+                "it lasts {:.3} s, less than the {:.3} s needed ({} residence times of {:.3} s, {} vibration periods)",
+                best.length_s, best.min_length_s, s.min_residence_times, best.residence_s, s.min_vibration_periods
+            ));
+        }
+        why
+    };
+    if let Some((start, verdict)) = &given {
+        info.insert("window_given".into(), json!(true));
+        let text = match verdict {
+            Some(c) if c.score() <= 1.0 => "steady: every test passes".to_string(),
+            Some(c) => format!("not steady: {}", reasons(c).join("; and ")),
+            None => "not judged: the window is shorter than two bins".to_string(),
+        };
+        info.insert("verdict".into(), json!(text));
+        if window.is_none() {
+            return Err(PolarsError::ComputeError(
+                format!("window_start_s = {start} s is not before the window's end ({window_end_s} s)").into(),
+            ));
+        }
+    }
+
     let failure = if window.is_some() {
         None
     } else {
@@ -388,36 +459,10 @@ pub fn run(ctx: &Ctx, events: &str, s: &Settings) -> PolarsResult<StepResult> {
             ),
             Some(best) => {
                 info.insert("best_candidate".into(), describe(best));
-                let mut why = Vec::new();
-                let pct = |x: f64| (x * 1000.0).round() / 10.0;
-                if best.imbalance > best.imbalance_allowed {
-                    let (c, size) = classes[best.worst_class];
-                    why.push(format!(
-                        "class {c} ({} mm) has outflow {:.1} % off its inflow (tolerance {} %)",
-                        (size * 1e6).round() / 1e6,
-                        best.imbalance * 100.0,
-                        pct(best.imbalance_allowed)
-                    ));
-                }
-                if best.start_deviation > best.start_allowed || best.drift > best.drift_allowed {
-                    why.push(format!(
-                        "the hold-up is not stationary (start {:.1} % off its mean, tolerance {} %; drift {:.1} %, tolerance {} %)",
-                        best.start_deviation * 100.0,
-                        pct(best.start_allowed),
-                        best.drift * 100.0,
-                        pct(best.drift_allowed)
-                    ));
-                }
-                if best.min_length_s > best.length_s {
-                    why.push(format!(
-                        "it lasts {:.3} s, less than the {:.3} s needed ({} residence times of {:.3} s, {} vibration periods)",
-                        best.length_s, best.min_length_s, s.min_residence_times, best.residence_s, s.min_vibration_periods
-                    ));
-                }
                 format!(
-                    "no steady window in [0, {end}] s: the closest candidate, [{}, {end}] s, fails because {}. Run the scene longer, or loosen the step's tolerance / holdup_tolerance",
+                    "no steady window in [0, {end}] s: the closest candidate, [{}, {end}] s, fails because {}. Run the scene longer, loosen the step's tolerance / holdup_tolerance, or give the window (window_start_s, window_end_s)",
                     best.start_bin as f64 * s.bin_s,
-                    why.join("; and ")
+                    reasons(best).join("; and ")
                 )
             }
         })

@@ -318,6 +318,39 @@ fn no_steady_window_fails_with_a_clear_message_and_no_summary() {
     assert!(out.join("figures/mass_rates.png").exists());
 }
 
+/// The same accumulating run with the window given: it is used as given (the fates count the
+/// feeds in it: t = (j + 1/2) / 40 in [2, 10) for j = 80..399, 320 per class) and judged
+/// "not steady" for the accumulation; a window ending past the data is refused, naming it.
+#[test]
+fn a_given_window_is_used_and_judged() {
+    let dir = scratch("given_window");
+    let run = dir.join("run");
+    let mut b = RunBuilder::new(&[5.0, 20.0]);
+    b.simulated_time_s = 10.5;
+    for j in 0..400u64 {
+        let t = (j as f64 + 0.5) / 40.0;
+        let fate = if j % 2 == 0 { Fate::Pass } else { Fate::Stays };
+        b.particle(0, 1e-3, t, Some(t + 0.01), fate, t + 0.3);
+        b.particle(1, 1e-3, t, Some(t + 0.01), Fate::Discharge, t + 0.3);
+    }
+    b.write(&run, 1);
+    let out = dir.join("metrics");
+    let set = [("window_start_s", "2"), ("window_end_s", "10"), ("cut_size_mm", "10")];
+    run_pipeline(&metrics_yaml(), &run, &out, &set).unwrap_or_else(|e| panic!("{e}"));
+    let s = read_json(&out.join("summary.json"));
+    assert_eq!(s["steady_window_s"], serde_json::json!([2.0, 10.0]));
+    assert_eq!(s["steady_state"]["window_given"], true);
+    let verdict = s["steady_state"]["verdict"].as_str().unwrap();
+    assert!(verdict.starts_with("not steady: class 0 (5 mm) has outflow"), "{verdict}");
+    let fates = table(&out, "fates");
+    let fed = fates.column("fed_count").unwrap().cast(&polars::prelude::DataType::Float64).unwrap();
+    let fed: Vec<f64> = fed.f64().unwrap().into_no_null_iter().collect();
+    assert_eq!(fed, vec![320.0, 320.0]);
+    let err = run_pipeline(&metrics_yaml(), &run, &dir.join("late"), &[("window_end_s", "11")]).unwrap_err();
+    assert_eq!(err.exit_code(), 1);
+    assert!(err.to_string().contains("window_end_s = 11 s is past the end of the data (10.5 s)"), "{err}");
+}
+
 /// The counting-noise allowance (docs/pipelines.md) by hand. One class of m = 2 g fed at 40/s at
 /// t = (j + 1/2) / 40 until 6 s, each particle passing 0.5 s after its feed: at the bin edges
 /// (0.25 s) the deck holds 0, 10 and from 0.5 s on 20 particles, so q = m, mean H = 20 m and the
