@@ -10,13 +10,17 @@
 //! finer than the cut. When no oversize passes and the window balances, E = R_u exactly
 //! (validation.md 5.1); `difference` = E - R_u measures misplaced oversize in the undersize.
 //!
-//! Error bars: the same quantities per batch of the window, se = sd / sqrt(batches) for the
-//! ratios, and sqrt(batches) * sd for the undersize mass (a sum over the batches).
+//! Error bars: the ratios (f, c, E, R_u and their difference) are estimated from the window's
+//! sums, and their standard errors by the delete-one-batch jackknife of those sums
+//! ([`super::jackknife_se`]): the mean of per-batch ratios would weigh a batch with three coarse
+//! particles in the oversize like one with thirty, and overstate the error of E severalfold.
+//! The undersize mass, a sum over the batches, has sqrt(batches) * sd of its batch values. The
+//! batches table keeps the per-batch ratios, to look at.
 
 use polars::prelude::*;
 use serde_json::json;
 
-use super::{Ctx, StepResult, Window, batch_se, batch_sum_se, f64_at, f64_values, is_event, mass_where};
+use super::{Ctx, StepResult, Window, batch_sum_se, f64_at, f64_values, is_event, jackknife_se, mass_where};
 
 /// Relative slack of the size comparison.
 pub const SIZE_EPS: f64 = 1e-9;
@@ -88,6 +92,41 @@ fn ratios() -> Vec<Expr> {
     ]
 }
 
+/// The summed masses of a window (or batch) the ratios are computed from, in this order.
+type Sums = [f64; 6];
+const SUM_COLUMNS: [&str; 6] = [
+    "fed_mass_kg",
+    "fed_coarse_mass_kg",
+    "fed_fine_mass_kg",
+    "oversize_mass_kg",
+    "oversize_coarse_mass_kg",
+    "passed_fine_mass_kg",
+];
+
+fn ratio(a: f64, b: f64) -> Option<f64> {
+    (b > 0.0).then_some(a / b)
+}
+
+/// f: the feed's mass fraction coarser than the cut.
+fn feed_coarse_fraction(s: &Sums) -> Option<f64> {
+    ratio(s[1], s[0])
+}
+
+/// c: the oversize's mass fraction coarser than the cut.
+fn oversize_coarse_fraction(s: &Sums) -> Option<f64> {
+    ratio(s[4], s[3])
+}
+
+/// Equation 1, E = (c - f) / (c (1 - f)).
+fn equation_1(s: &Sums) -> Option<f64> {
+    let (f, c) = (feed_coarse_fraction(s)?, oversize_coarse_fraction(s)?);
+    Some((c - f) / (c * (1.0 - f))).filter(|e| e.is_finite())
+}
+
+fn undersize_recovery(s: &Sums) -> Option<f64> {
+    ratio(s[5], s[2])
+}
+
 pub fn run(ctx: &Ctx, events: &str, w: Window, cut_size_mm: f64, cut_source: &str) -> PolarsResult<StepResult> {
     let ev = super::fates::window_events(ctx, events, &w)?;
     let total = ev.clone().select(aggregations(cut_size_mm)).with_columns(ratios()).collect()?;
@@ -103,16 +142,18 @@ pub fn run(ctx: &Ctx, events: &str, w: Window, cut_size_mm: f64, cut_source: &st
     let value = |name: &str| f64_at(&total, name, 0);
     let e = value("efficiency")?;
     let r = value("undersize_recovery")?;
-    let e_b = f64_values(&batches, "efficiency")?;
-    let r_b = f64_values(&batches, "undersize_recovery")?;
-    let both: Vec<(f64, f64)> = e_b.iter().zip(&r_b).filter_map(|(a, b)| Some(((*a)?, (*b)?))).collect();
-    let es: Vec<f64> = both.iter().map(|p| p.0).collect();
-    let rs: Vec<f64> = both.iter().map(|p| p.1).collect();
-    let ds: Vec<f64> = both.iter().map(|p| p.0 - p.1).collect();
-    let finite =
-        |name: &str| -> PolarsResult<Vec<f64>> { Ok(f64_values(&batches, name)?.into_iter().flatten().collect()) };
-    let f_se = batch_se(&finite("feed_coarse_fraction")?);
-    let c_se = batch_se(&finite("oversize_coarse_fraction")?);
+    // The window's sums per batch (a batch without events sums to 0), for the jackknife.
+    let sums: Vec<Sums> = {
+        let cols: Vec<Vec<Option<f64>>> =
+            SUM_COLUMNS.iter().map(|name| f64_values(&batches, name)).collect::<PolarsResult<_>>()?;
+        (0..batches.height()).map(|i| std::array::from_fn(|k| cols[k][i].unwrap_or(0.0))).collect()
+    };
+    let (f_of, c_of, e_of, r_of) = (feed_coarse_fraction, oversize_coarse_fraction, equation_1, undersize_recovery);
+    let f_se = jackknife_se(&sums, f_of);
+    let c_se = jackknife_se(&sums, c_of);
+    let e_se = jackknife_se(&sums, e_of);
+    let r_se = jackknife_se(&sums, r_of);
+    let d_se = jackknife_se(&sums, |s| Some(e_of(s)? - r_of(s)?));
     let under_b: Vec<f64> = f64_values(&batches, "undersize_mass_kg")?.into_iter().map(|v| v.unwrap_or(0.0)).collect();
     let under_se = batch_sum_se(&under_b);
 
@@ -146,11 +187,11 @@ pub fn run(ctx: &Ctx, events: &str, w: Window, cut_size_mm: f64, cut_source: &st
         "oversize_coarse_fraction" => [value("oversize_coarse_fraction")?],
         "oversize_coarse_fraction_se" => [value("oversize_coarse_fraction")?.and(c_se)],
         "efficiency" => [e],
-        "efficiency_se" => [e.and(batch_se(&es))],
+        "efficiency_se" => [e.and(e_se)],
         "undersize_recovery" => [r],
-        "undersize_recovery_se" => [r.and(batch_se(&rs))],
+        "undersize_recovery_se" => [r.and(r_se)],
         "difference" => [e.zip(r).map(|(a, b)| a - b)],
-        "difference_se" => [e.and(r).and(batch_se(&ds))],
+        "difference_se" => [e.and(r).and(d_se)],
         "undersize_mass_kg" => [value("undersize_mass_kg")?.unwrap_or(0.0)],
         "undersize_mass_kg_se" => [under_se],
         "undersize_coarse_mass_kg" => [value("undersize_coarse_mass_kg")?.unwrap_or(0.0)],
@@ -158,7 +199,7 @@ pub fn run(ctx: &Ctx, events: &str, w: Window, cut_size_mm: f64, cut_source: &st
         "fed_mass_kg" => [value("fed_mass_kg")?.unwrap_or(0.0)],
         "fed_fine_mass_kg" => [value("fed_fine_mass_kg")?.unwrap_or(0.0)],
         "passed_fine_mass_kg" => [value("passed_fine_mass_kg")?.unwrap_or(0.0)],
-        "batches_used" => [both.len() as u32],
+        "batches_used" => [sums.len() as u32],
         "reason" => [reason.clone()],
     )?;
     let batches = batches
@@ -190,4 +231,102 @@ pub fn run(ctx: &Ctx, events: &str, w: Window, cut_size_mm: f64, cut_source: &st
 
 fn show(v: Option<f64>) -> String {
     v.map_or("undefined".to_string(), |x| format!("{x:.4}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    use super::*;
+
+    /// The sums of one synthetic stationary window of `b` batches (and one batch of warm-up
+    /// before it): per batch, 400 chances of a 1 g fine particle (p 0.5) and 8 of a coarse one
+    /// (p 0.4: about three a batch, of exponential mass with mean 20 g, so the oversize's coarse
+    /// fraction moves a lot from batch to batch); a fine particle passes with probability 0.7
+    /// and is discharged otherwise, a coarse one is discharged; each leaves in the batch it was
+    /// fed in or in the next, with equal chance. Nothing coarse passes: E = R_u = 0.7 in the
+    /// long run.
+    fn window(rng: &mut ChaCha8Rng, b: usize, straddle: f64) -> Vec<Sums> {
+        let mut sums = vec![[0.0; 6]; b + 2];
+        for fed_in in 0..=b {
+            let exit = |rng: &mut ChaCha8Rng| fed_in + usize::from(rng.random::<f64>() < straddle);
+            for _ in 0..400 {
+                if rng.random::<f64>() < 0.5 {
+                    let out = exit(rng);
+                    let passes = rng.random::<f64>() < 0.7;
+                    sums[fed_in][0] += 1e-3;
+                    sums[fed_in][2] += 1e-3;
+                    if passes {
+                        sums[out][5] += 1e-3;
+                    } else {
+                        sums[out][3] += 1e-3;
+                    }
+                }
+            }
+            for _ in 0..8 {
+                if rng.random::<f64>() < 0.4 {
+                    let m = -(1.0 - rng.random::<f64>()).ln() * 20e-3;
+                    let out = exit(rng);
+                    sums[fed_in][0] += m;
+                    sums[fed_in][1] += m;
+                    sums[out][3] += m;
+                    sums[out][4] += m;
+                }
+            }
+        }
+        sums[1..=b].to_vec()
+    }
+
+    /// Over `trials` windows of `b` batches: the coverage of the jackknife's 95 % interval of E
+    /// (Student t, B - 1 degrees of freedom), and the mean jackknife se of E, the mean batch-means
+    /// se of E and the mean jackknife se of R_u, each over the spread of its estimate.
+    fn experiment(straddle: f64, trials: usize, b: usize, t_975: f64) -> [f64; 4] {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let (mut covered, mut es, mut rs, mut jk, mut old, mut rjk) =
+            (0, Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        for _ in 0..trials {
+            let batches = window(&mut rng, b, straddle);
+            let mut total = [0.0; 6];
+            for s in &batches {
+                for k in 0..6 {
+                    total[k] += s[k];
+                }
+            }
+            let e = equation_1(&total).unwrap();
+            let se = jackknife_se(&batches, equation_1).unwrap();
+            covered += usize::from((e - 0.7).abs() <= t_975 * se);
+            es.push(e);
+            jk.push(se);
+            rs.push(undersize_recovery(&total).unwrap());
+            rjk.push(jackknife_se(&batches, undersize_recovery).unwrap());
+            let per_batch: Vec<f64> = batches.iter().filter_map(equation_1).collect();
+            old.push(super::super::batch_se(&per_batch).unwrap());
+        }
+        let spread = |v: &[f64]| super::super::mean_sd(v).1.unwrap();
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+        [covered as f64 / trials as f64, mean(&jk) / spread(&es), mean(&old) / spread(&es), mean(&rjk) / spread(&rs)]
+    }
+
+    /// The jackknife against the truth on 2,000 synthetic windows of 10 batches with a known
+    /// E = 0.7 (the binomial spread of a 95 % coverage over 2,000 trials is 0.5 %).
+    /// - Batches that hold their particles from feed to exit (no particle straddles two): the
+    ///   jackknife's 95 % interval (Student t, 9 degrees of freedom) covers E 93 to 97 % of the
+    ///   time, and its standard error is within 15 % of the spread of E over the windows.
+    /// - Particles straddling batches (5 % and 20 % of them leave in the next batch): the window's
+    ///   E stays close to the balanced value while a left-out batch unbalances the rest, so the
+    ///   jackknife overstates the spread (it is conservative), by less than 2x and 3x; the mean
+    ///   of per-batch E that it replaces overstates it at least three times as much again.
+    #[test]
+    fn the_jackknife_of_equation_1_against_the_truth() {
+        let [coverage, jk, _, r_jk] = experiment(0.0, 2000, 10, 2.262);
+        assert!((0.93..=0.97).contains(&coverage), "coverage {coverage}");
+        assert!((0.85..=1.15).contains(&jk), "jackknife se / spread of E: {jk}");
+        assert!((0.85..=1.15).contains(&r_jk), "jackknife se / spread of R_u: {r_jk}");
+        for (straddle, most) in [(0.05, 2.0), (0.2, 3.0)] {
+            let [coverage, jk, old, _] = experiment(straddle, 2000, 10, 2.262);
+            assert!(coverage >= 0.95 && (1.0..most).contains(&jk), "straddle {straddle}: coverage {coverage}, {jk}");
+            assert!(old > 3.0 * jk, "straddle {straddle}: per-batch means {old}, jackknife {jk}");
+        }
+    }
 }
