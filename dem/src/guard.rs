@@ -55,13 +55,16 @@ pub struct GuardViolation {
     pub time: f64,
     /// Step count.
     pub step: u64,
+    /// Where it is (a rigid body's centre of mass), world frame, m.
+    pub position: crate::DVec3,
     /// Cause.
     pub cause: GuardCause,
 }
 
 impl fmt::Display for GuardViolation {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "particle {} at t = {:.6e} s (step {}): ", self.particle_id, self.time, self.step)?;
+        let x = self.position;
+        write!(f, "particle {} at t = {:.6e} s (step {}), at ({:.4}, {:.4}, {:.4}) m: ", self.particle_id, self.time, self.step, x.x, x.y, x.z)?;
         match &self.cause {
             GuardCause::NonFinite { field } => write!(f, "non-finite {field}"),
             GuardCause::Overlap { fraction, limit, partner: Some(p) } => {

@@ -1172,7 +1172,14 @@ impl World {
         }
         match worst {
             None => Ok(()),
-            Some((id, _, cause)) => Err(GuardViolation { particle_id: id, time: self.time(), step: self.step, cause }),
+            Some((id, _, cause)) => {
+                let position = match p.id.iter().position(|&i| i == id) {
+                    Some(i) if p.body[i] == NO_BODY => p.position[i],
+                    Some(i) => bs.position[p.body[i] as usize],
+                    None => bs.id.iter().position(|&i| i == id).map_or(DVec3::NAN, |k| bs.position[k]),
+                };
+                Err(GuardViolation { particle_id: id, time: self.time(), step: self.step, position, cause })
+            }
         }
     }
 }

@@ -52,6 +52,9 @@ mod kind {
     pub const HOLE_WALL: u64 = 6;
     pub const TOP_RIM: u64 = 7;
     pub const BOTTOM_RIM: u64 = 8;
+    pub const END_FACE: u64 = 9;
+    pub const END_TOP_RIM: u64 = 10;
+    pub const END_BOTTOM_RIM: u64 = 11;
 }
 
 fn key(kind: u64, hole: u64, side: u64) -> u64 {
@@ -183,7 +186,17 @@ impl Plate {
 
     /// Whether a feature key is part of the plate (faces, aperture walls, rims), not a wall.
     pub fn is_plate_feature(feature: u64) -> bool {
-        matches!(feature >> 56, kind::TOP_FACE | kind::BOTTOM_FACE | kind::HOLE_WALL | kind::TOP_RIM | kind::BOTTOM_RIM)
+        matches!(
+            feature >> 56,
+            kind::TOP_FACE
+                | kind::BOTTOM_FACE
+                | kind::HOLE_WALL
+                | kind::TOP_RIM
+                | kind::BOTTOM_RIM
+                | kind::END_FACE
+                | kind::END_TOP_RIM
+                | kind::END_BOTTOM_RIM
+        )
     }
 
     /// The aperture whose opening contains (x, y), if any.
@@ -268,7 +281,34 @@ impl Plate {
             }
         }
         self.wall_contacts(c, r, out);
+        if near_plate {
+            self.end_contacts(c, r, out);
+        }
         out[start..].sort_by_key(|k| k.feature);
+    }
+
+    /// The discharge end, for a centre past it: the end face (x = length, between the faces) and
+    /// the edges that bound it above and below (one edge for a sheet). Without it a particle
+    /// beside the end would be inside the plate when the plate moves forward by its stroke, and
+    /// meet a face from inside, a full radius deep.
+    fn end_contacts(&self, c: DVec3, r: f64, out: &mut Vec<PlateContact>) {
+        let (t, l) = (self.thickness_m, self.length_m);
+        if !(c.x > l && c.x < l + r && c.y >= 0.0 && c.y <= self.width_m) {
+            return;
+        }
+        let point = DVec3::new(l, c.y, c.z.clamp(-t, 0.0));
+        let d = c - point;
+        let dist = d.length();
+        if dist < r && dist > 0.0 {
+            let feature = if c.z > 0.0 || (t == 0.0 && c.z < 0.0) {
+                kind::END_TOP_RIM
+            } else if c.z < -t {
+                kind::END_BOTTOM_RIM
+            } else {
+                kind::END_FACE
+            };
+            out.push(PlateContact { feature: key(feature, 0, 0), normal: d / dist, overlap: r - dist, point });
+        }
     }
 
     /// Contacts with the four walls and eight rims of the hole around the centre. Per side, in
@@ -394,6 +434,29 @@ mod tests {
         let mut out = Vec::new();
         p.contacts(c, r, &mut out);
         out
+    }
+
+    /// The discharge end (x = 300 mm) of a 10 mm plate and of a sheet: beside the end face a
+    /// sphere is pushed along +x by its overlap; over the end the overlap goes on continuously
+    /// from the top face to the top edge (and from the bottom face to the bottom edge); past
+    /// the end by more than the radius nothing touches.
+    #[test]
+    fn the_discharge_end_is_a_face_with_two_edges() {
+        let r = 0.002;
+        for t in [0.010, 0.0] {
+            let p = profiled_plate(t, 0.0);
+            let beside = contacts(&p, DVec3::new(0.3 + 0.5 * r, 0.075, -0.5 * t), r);
+            assert_eq!(beside.len(), 1, "{beside:?}");
+            assert!((beside[0].overlap - 0.5 * r).abs() < 1e-15 && (beside[0].normal - DVec3::X).length() < 1e-12);
+            for z in [0.5 * r, -t - 0.5 * r] {
+                let before = contacts(&p, DVec3::new(0.3 - 1e-9, 0.075, z), r);
+                let after = contacts(&p, DVec3::new(0.3 + 1e-9, 0.075, z), r);
+                assert_eq!((before.len(), after.len()), (1, 1), "thickness {t}, z {z}: {before:?} {after:?}");
+                assert!((before[0].overlap - after[0].overlap).abs() < 1e-8, "{before:?} {after:?}");
+                assert!(Plate::is_plate_feature(after[0].feature));
+            }
+            assert!(contacts(&p, DVec3::new(0.3 + 1.01 * r, 0.075, -0.5 * t), r).is_empty());
+        }
     }
 
     /// `clear_of` is only a shortcut: wherever it says clear, the full search finds nothing

@@ -359,7 +359,14 @@ impl<'a> Runner<'a> {
                 }
                 if step % GUARD_EVERY == 0 || step == scene.steps {
                     let escaped = self.screen.as_ref().and_then(|s| s.escaped()).map(str::to_string);
-                    if let Some(why) = self.world.check(&self.limits).err().map(|v| v.to_string()).or(escaped) {
+                    let guard = self.world.check(&self.limits).err().map(|v| match &self.screen {
+                        Some(screen) => {
+                            let d = screen.to_deck(v.position) * 1e3;
+                            format!("{v} (deck frame: x {:.1} mm, y {:.1} mm, z {:.1} mm)", d.x, d.y, d.z)
+                        }
+                        None => v.to_string(),
+                    });
+                    if let Some(why) = guard.or(escaped) {
                         failure = Some(format!("the run went unstable: {why}; {}", self.last_checkpoint_words()));
                         // the state at the failure, for the post-mortem
                         or_stop!('run, self.write_diagnostics(&run_dir, step, t, &mut last_diag));

@@ -372,6 +372,11 @@ impl Screen {
         }
     }
 
+    /// A world position in the deck's mean frame, m.
+    pub fn to_deck(&self, x: DVec3) -> DVec3 {
+        self.frame.to_deck(x)
+    }
+
     /// The first particle that left the domain unexpectedly, as a message: the run must stop.
     pub fn escaped(&self) -> Option<&str> {
         self.escaped.as_deref()
