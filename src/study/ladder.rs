@@ -72,6 +72,25 @@ pub struct Ladder {
     pub points: Vec<Point>,
 }
 
+/// The fields of each size class of summary.json's `classes` in the report, as columns
+/// `class{size_class}_{field}` (with `_se`, `_diff`, `_diff_se`).
+pub const CLASS_METRICS: [&str; 3] = ["partition_oversize", "mean_residence_pass_s", "mean_residence_discharge_s"];
+
+/// A metric of the report: a scalar of summary.json, or a field of one size class.
+enum Metric {
+    Scalar(&'static str),
+    Class(u16, &'static str),
+}
+
+impl Metric {
+    fn column(&self) -> String {
+        match self {
+            Metric::Scalar(name) => (*name).to_string(),
+            Metric::Class(c, field) => format!("class{c}_{field}"),
+        }
+    }
+}
+
 /// The scalar metrics of the report, as summary.json names them.
 pub const METRICS: [&str; 6] = ["efficiency", "undersize_recovery", "d25_mm", "d50_mm", "d75_mm", "imperfection"];
 
@@ -202,11 +221,34 @@ pub fn run(file: &Path, out: &Path, options: &RunOptions) -> Result<PathBuf, Err
 
 /// The report table: one row per point.
 pub fn report_frame(ladder: &Ladder, results: &[RunResult]) -> PolarsResult<DataFrame> {
-    let metric = |r: &RunResult, name: &str| -> (Option<f64>, Option<f64>) {
-        let s = r.summary.as_ref();
+    // a metric: a scalar of summary.json, or a field of one size class of its `classes`
+    let metric = |r: &RunResult, m: &Metric| -> (Option<f64>, Option<f64>) {
+        let s = match (r.summary.as_ref(), m) {
+            (Some(s), Metric::Scalar(_)) => Some(s),
+            (Some(s), Metric::Class(c, _)) => s.get("classes").and_then(Value::as_array).and_then(|classes| {
+                classes.iter().find(|k| k.get("size_class").and_then(Value::as_u64) == Some(u64::from(*c)))
+            }),
+            (None, _) => None,
+        };
+        let field = match m {
+            Metric::Scalar(name) | Metric::Class(_, name) => *name,
+        };
         let get = |k: &str| s.and_then(|s| s.get(k)).and_then(Value::as_f64).filter(|v| v.is_finite());
-        (get(name), get(&format!("{name}_se")))
+        (get(field), get(&format!("{field}_se")))
     };
+    let mut classes: Vec<u16> = results
+        .iter()
+        .filter_map(|r| r.summary.as_ref()?.get("classes")?.as_array())
+        .flatten()
+        .filter_map(|k| u16::try_from(k.get("size_class")?.as_u64()?).ok())
+        .collect();
+    classes.sort_unstable();
+    classes.dedup();
+    let metrics: Vec<Metric> = METRICS
+        .iter()
+        .map(|m| Metric::Scalar(m))
+        .chain(classes.iter().flat_map(|&c| CLASS_METRICS.iter().map(move |m| Metric::Class(c, m))))
+        .collect();
     let reference_of = |knob: &str| ladder.points.iter().find(|p| p.knob == knob && p.reference).map(|p| p.run);
     let mut columns: Vec<Column> = Vec::new();
     let text = |name: &str, f: &dyn Fn(&Point, &RunResult) -> Option<String>| -> Column {
@@ -232,19 +274,20 @@ pub fn report_frame(ladder: &Ladder, results: &[RunResult]) -> PolarsResult<Data
     columns.push(number("sphere_steps", &|_, r| m(r).map(|m| m.sphere_steps as f64)));
     columns.push(number("window_start_s", &|_, r| r.summary.as_ref()?.get("steady_window_s")?.get(0)?.as_f64()));
     columns.push(number("window_end_s", &|_, r| r.summary.as_ref()?.get("steady_window_s")?.get(1)?.as_f64()));
-    for name in METRICS {
-        columns.push(number(name, &|_, r| metric(r, name).0));
-        columns.push(number(&format!("{name}_se"), &|_, r| metric(r, name).1));
+    for m in &metrics {
+        let name = m.column();
+        columns.push(number(&name, &|_, r| metric(r, m).0));
+        columns.push(number(&format!("{name}_se"), &|_, r| metric(r, m).1));
         columns.push(number(&format!("{name}_diff"), &|p, r| {
             let reference = &results[reference_of(&p.knob)?];
-            Some(metric(r, name).0? - metric(reference, name).0?)
+            Some(metric(r, m).0? - metric(reference, m).0?)
         }));
         columns.push(number(&format!("{name}_diff_se"), &|p, r| {
             if p.reference {
-                return metric(r, name).0.map(|_| 0.0);
+                return metric(r, m).0.map(|_| 0.0);
             }
             let reference = &results[reference_of(&p.knob)?];
-            Some(metric(r, name).1?.hypot(metric(reference, name).1?))
+            Some(metric(r, m).1?.hypot(metric(reference, m).1?))
         }));
     }
     DataFrame::new(ladder.points.len(), columns)
@@ -362,6 +405,18 @@ mod tests {
         let df = report_frame(&ladder, &no_d50).unwrap();
         let se = df.column("d50_mm_diff_se").unwrap().f64().unwrap().get(0);
         assert_eq!(se, None, "a reference without the metric has no difference, not one of 0 +- 0");
+        // per class: 0.9 +- 0.03 against the reference's 0.8 +- 0.04
+        let class = |p: f64, se: f64| serde_json::json!({"classes": [{"size_class": 2, "partition_oversize": p, "partition_oversize_se": se}]});
+        let per_class = vec![
+            result("complete", Some(class(0.8, 0.04))),
+            result("complete", Some(class(0.9, 0.03))),
+            result("unstable", None),
+        ];
+        let df = report_frame(&ladder, &per_class).unwrap();
+        let diff = df.column("class2_partition_oversize_diff").unwrap().f64().unwrap().get(1).unwrap();
+        let se = df.column("class2_partition_oversize_diff_se").unwrap().f64().unwrap().get(1).unwrap();
+        assert!((diff - 0.1).abs() < 1e-12 && (se - 0.05).abs() < 1e-12, "{diff} {se}");
+        assert!(df.column("class2_mean_residence_pass_s").unwrap().f64().unwrap().get(1).is_none());
         let status: Vec<_> = df.column("status").unwrap().str().unwrap().iter().collect();
         assert_eq!(status, vec![Some("complete"), Some("complete"), Some("unstable")]);
     }

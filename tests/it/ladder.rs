@@ -35,7 +35,8 @@ fn the_ladder_reports_error_against_run_time() {
             &out,
             &format!(
                 "SELECT status, wall_time_s, particle_steps, efficiency, efficiency_se, efficiency_diff, efficiency_diff_se, \
-                 undersize_recovery_diff FROM 'RUN/report.parquet' WHERE knob = '{knob}' AND level = '{level}'"
+                 undersize_recovery_diff, class6_partition_oversize_diff FROM 'RUN/report.parquet' \
+                 WHERE knob = '{knob}' AND level = '{level}'"
             ),
         );
         let v: Vec<&str> = row[0].split_whitespace().collect();
@@ -52,6 +53,10 @@ fn the_ladder_reports_error_against_run_time() {
         let recovery =
             summary["undersize_recovery"].as_f64().unwrap() - reference["undersize_recovery"].as_f64().unwrap();
         assert!((num(7) - recovery).abs() < 1e-15);
+        // a class's partition coefficient, from summary.json's classes (class 6: 4.7 mm)
+        let p = |s: &serde_json::Value| s["classes"][6]["partition_oversize"].as_f64().unwrap();
+        assert_eq!(summary["classes"][6]["size_class"], 6);
+        assert!((num(8) - (p(&summary) - p(&reference))).abs() < 1e-15, "{knob}: class 6");
     }
     // a second invocation keeps every run: nothing is simulated again
     let stamp = |p: &str| std::fs::metadata(out.join(p)).unwrap().modified().unwrap();
