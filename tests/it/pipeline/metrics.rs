@@ -287,13 +287,8 @@ fn an_empty_class_is_listed_with_zeros_and_nulls() {
     assert_close(num(&s, "efficiency"), 0.62, TOL, "E unchanged by an empty class");
 }
 
-/// Half the particles never leave the deck: the outflow never matches the inflow, so there is
-/// no steady window: exit 1, a message that names the cause, no summary.json (a stale one is
-/// removed), and the mass-rate table and figure for diagnosis.
-#[test]
-fn no_steady_window_fails_with_a_clear_message_and_no_summary() {
-    let dir = scratch("no_steady");
-    let run = dir.join("run");
+/// Two classes fed at 40/s each for 10 s, 0.3 s to leave; half of class 0 never leaves.
+fn accumulating_run(run: &std::path::Path) {
     let mut b = RunBuilder::new(&[5.0, 20.0]);
     b.simulated_time_s = 10.5;
     for j in 0..400u64 {
@@ -302,7 +297,17 @@ fn no_steady_window_fails_with_a_clear_message_and_no_summary() {
         b.particle(0, 1e-3, t, Some(t + 0.01), fate, t + 0.3);
         b.particle(1, 1e-3, t, Some(t + 0.01), Fate::Discharge, t + 0.3);
     }
-    b.write(&run, 1);
+    b.write(run, 1);
+}
+
+/// Half the particles never leave the deck: the outflow never matches the inflow, so there is
+/// no steady window: exit 1, a message that names the cause, no summary.json (a stale one is
+/// removed), and the mass-rate table and figure for diagnosis.
+#[test]
+fn no_steady_window_fails_with_a_clear_message_and_no_summary() {
+    let dir = scratch("no_steady");
+    let run = dir.join("run");
+    accumulating_run(&run);
     let out = dir.join("metrics");
     std::fs::create_dir_all(&out).unwrap();
     std::fs::write(out.join("summary.json"), "{\"efficiency\": 0.99}").unwrap();
@@ -325,15 +330,7 @@ fn no_steady_window_fails_with_a_clear_message_and_no_summary() {
 fn a_given_window_is_used_and_judged() {
     let dir = scratch("given_window");
     let run = dir.join("run");
-    let mut b = RunBuilder::new(&[5.0, 20.0]);
-    b.simulated_time_s = 10.5;
-    for j in 0..400u64 {
-        let t = (j as f64 + 0.5) / 40.0;
-        let fate = if j % 2 == 0 { Fate::Pass } else { Fate::Stays };
-        b.particle(0, 1e-3, t, Some(t + 0.01), fate, t + 0.3);
-        b.particle(1, 1e-3, t, Some(t + 0.01), Fate::Discharge, t + 0.3);
-    }
-    b.write(&run, 1);
+    accumulating_run(&run);
     let out = dir.join("metrics");
     let set = [("window_start_s", "2"), ("window_end_s", "10"), ("cut_size_mm", "10")];
     run_pipeline(&metrics_yaml(), &run, &out, &set).unwrap_or_else(|e| panic!("{e}"));
