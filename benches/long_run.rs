@@ -1,4 +1,4 @@
-//! Memory over a long run: the smoke scene (scenes/smoke.yaml) for ten times its 3 s, with a
+//! Memory over a long run: the smoke scene (scenes/smoke.yaml) for ten times its 5 s, with a
 //! checkpoint every simulated second, in this process; a sampler prints the resident set size
 //! every 20 s of wall time. It must stay flat once the deck's hold-up is stationary (about 1 s
 //! of simulated time): the writers' channels bound the rows in flight and the world holds only

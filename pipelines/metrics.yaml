@@ -1,6 +1,7 @@
-# The screening metrics of a run: steady window, fates, partition curve, Equation 1 and the
-# undersize recovery, cut points and imperfection, residence times; each scalar with a
-# batch-means standard error, and the window length a target precision would need.
+# The screening metrics of a run: steady window (warm-up by MSER-5), fates, partition curve,
+# Equation 1 and the undersize recovery, cut points and imperfection, residence times; each
+# scalar with a standard error over batches of the window (ratios by the jackknife corrected for
+# the hold-up, docs/pipelines.md), and the window length a target precision would need.
 #
 #   screenflow pipeline pipelines/metrics.yaml --run RUN_DIR [--out DIR] [--set cut_size_mm=10.5]
 #     [--set window_start_s=2 --set window_end_s=5]   (a window you choose, judged but not detected)
@@ -52,9 +53,9 @@ params:
     doc: each steady-window test also allows this many standard deviations of the counting noise of the particles on the deck (docs/pipelines.md)
   batches:
     type: int
-    default: 10
+    default: null
     min: 2
-    doc: batches of the window for the standard errors (batch means)
+    doc: batches of the window for the standard errors; null = from the data (one per half mean residence time, 8 to 30)
   histogram_bin_s:
     type: float
     default: 0.1

@@ -1,19 +1,20 @@
 # The smoke run: the pilot screen (scenes/pilot-90cm.yaml) cut to its first 2 of 6 panels
-# along and fed at a twelfth of its rate for 3 s, so that it finishes in under a minute on one
-# core, shows every kind of event (feed, deck_contact, pass, discharge) for several classes and
-# reaches a steady window that pipelines/metrics.yaml accepts (the short deck keeps the mean
-# residence time near 0.67 s, and the window must last 3 of them). Values marked CHOICE are not
+# along and fed at a twelfth of its rate for 5 s, so that it finishes in about a minute and a
+# half on one core, shows every kind of event (feed, deck_contact, pass, discharge) for several
+# classes and reaches a steady window that pipelines/metrics.yaml accepts (the hold-up settles
+# in 1 to 2.25 s by MSER-5, the short deck keeps the mean residence time near 0.7 s, and the
+# window must last 3 of them). Values marked CHOICE are not
 # stated by the study: they are ours, kept as parameters. Everything else is the study's Table 1
 # and machine description.
 name: smoke
 description: >
   The pilot screen's first 2 x 2 panels (10.5 mm apertures, 4 mm / 25 Hz / 95 degrees) fed at
-  2 t/h for 3 s.
+  2 t/h for 5 s.
 seed: 20261213
 threads: 1
 time:
   dt_s: 5.0e-6                 # study, Table 1
-  duration_s: 3.0              # smoke: 0.75 s filling + 3 residence times
+  duration_s: 5.0              # smoke: up to 2.25 s of warm-up + 3 residence times and margin
 materials:
   rock:
     density_kg_m3: 2700        # study, Table 1

@@ -34,3 +34,12 @@ knobs:
       sheet: [deck.thickness_mm=0]
       plate_3mm: [deck.thickness_mm=3]
       taper_5deg: [deck.apertures.taper_deg=5]
+  window:
+    doc: the reference run analysed as if it had stopped at 4 s and 6 s, and with the window starting at 3 s and 4 s (analysis-only levels, nothing to run)
+    reference: full
+    levels:
+      full: []
+      until_4s: {until_s: 4.0, pipeline_set: [window_end_s=4.0]}
+      until_6s: {until_s: 6.0, pipeline_set: [window_end_s=6.0]}
+      start_3s: {pipeline_set: [window_start_s=3.0]}
+      start_4s: {pipeline_set: [window_start_s=4.0]}

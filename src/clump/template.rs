@@ -38,6 +38,23 @@ impl Template {
         Ok(Template { name: name.into(), centres, radii })
     }
 
+    /// The template of its `n` largest spheres (ties to the earlier), in their order: a simpler
+    /// rock of the same kind; the template itself when it has no more than `n`.
+    pub fn largest(&self, n: usize) -> Template {
+        if self.radii.len() <= n {
+            return self.clone();
+        }
+        let mut order: Vec<usize> = (0..self.radii.len()).collect();
+        order.sort_by(|a, b| self.radii[*b].total_cmp(&self.radii[*a]).then(a.cmp(b)));
+        let mut keep = order[..n.max(1)].to_vec();
+        keep.sort_unstable();
+        Template {
+            name: self.name.clone(),
+            centres: keep.iter().map(|&i| self.centres[i]).collect(),
+            radii: keep.iter().map(|&i| self.radii[i]).collect(),
+        }
+    }
+
     /// Reads the text format; errors name the line.
     pub fn parse(name: &str, text: &str, scale: f64) -> Result<Template, String> {
         let mut centres = Vec::new();

@@ -225,6 +225,12 @@ impl RunInfo {
     }
 }
 
+/// A table of a run by its name (`events`, `diagnostics` ...), outside a pipeline: None when the
+/// run has none; errors name `reader` as the file that asked.
+pub fn open_run_table(reader: &Path, run_dir: &Path, name: &str) -> Result<Option<TableSource>, Error> {
+    open_table(reader, run_dir, name, &TableInputSpec { dir: None, optional: true })
+}
+
 fn open_table(
     pipeline_file: &Path,
     run_dir: &Path,

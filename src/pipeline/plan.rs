@@ -73,7 +73,7 @@ impl Kind {
                 kv("min_residence_times", s.min_residence_times.to_string()),
                 kv("min_vibration_periods", s.min_vibration_periods.to_string()),
                 kv("noise_sigmas", s.noise_sigmas.to_string()),
-                kv("batches", s.batches.to_string()),
+                kv("batches", s.batches.map_or("from the data".into(), |b| b.to_string())),
                 kv("window_start_s", s.window_start_s.map_or("detected".into(), |t| t.to_string())),
                 kv("window_end_s", s.window_end_s.map_or("end of the feed".into(), |t| t.to_string())),
             ],
@@ -528,8 +528,16 @@ fn resolve_step(
                     format!("a number of standard deviations >= 0, not {noise_sigmas}"),
                 );
             }
-            let batches: u64 = num!("batches", &s.batches);
-            if !(2..=100_000).contains(&batches) {
+            let batches: Option<u64> =
+                match s.batches.as_ref().map(|v| params.value(file, index, &format!("{path}.batches"), v)) {
+                    Some(Ok(v)) => v,
+                    Some(Err(e)) => {
+                        p.push(e);
+                        None
+                    }
+                    None => None,
+                };
+            if let Some(batches) = batches.filter(|b| !(2..=100_000).contains(b)) {
                 p.err(
                     &format!("{path}.batches"),
                     format!("at least 2 batches are needed for a standard error (and at most 100000), not {batches}"),
@@ -571,7 +579,7 @@ fn resolve_step(
                     min_residence_times,
                     min_vibration_periods,
                     noise_sigmas,
-                    batches: batches as u32,
+                    batches: batches.map(|b| b as u32),
                 },
             }
         }

@@ -414,8 +414,10 @@ pub struct SteadyStateSpec {
     /// the particles on the deck (docs/pipelines.md); 0 (the default) = the relative tolerances only.
     #[serde(default)]
     pub noise_sigmas: Option<Param<f64>>,
-    /// Number of equal batches the window is split into for the error bars (batch means).
-    pub batches: Param<u64>,
+    /// Number of equal batches the window is split into for the error bars. Absent or null: from
+    /// the data, one per half mean residence time, 8 to 30 (steps::output_analysis::batch_count).
+    #[serde(default)]
+    pub batches: Option<Param<u64>>,
     /// The window's start, s, when the user knows it: no detection, the tests still judged and
     /// reported as the window's verdict. Absent or null: detected.
     #[serde(default)]

@@ -295,11 +295,14 @@ pub struct Fidelity {
     pub youngs_modulus_scale: f64,
     /// The time step as a fraction of the smallest Rayleigh time, when the scene gave it so.
     pub dt_rayleigh_fraction: Option<f64>,
+    /// Clump templates cut to their N largest spheres (already in the feed's clumps).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_clump_spheres: Option<u32>,
 }
 
 impl Fidelity {
     pub fn is_none(&self) -> bool {
-        self.youngs_modulus_scale == 1.0 && self.dt_rayleigh_fraction.is_none()
+        self.youngs_modulus_scale == 1.0 && self.dt_rayleigh_fraction.is_none() && self.max_clump_spheres.is_none()
     }
 }
 

@@ -85,6 +85,11 @@ pub struct RawFidelity {
     /// `time.dt_rayleigh_fraction`). Default 1.
     #[serde(default)]
     pub youngs_modulus_scale: Option<f64>,
+    /// Every clump template cut to its N largest spheres (>= 1; 1: a sphere), then scaled to
+    /// its class's sieve size as any template: the shape knob of error against run time (fewer
+    /// sphere-steps per particle, a rounder rock). Absent: the templates as given.
+    #[serde(default)]
+    pub max_clump_spheres: Option<u32>,
 }
 
 #[derive(Debug, Clone, Deserialize, JsonSchema)]

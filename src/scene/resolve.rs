@@ -169,6 +169,10 @@ pub fn resolve(raw: &RawScene, file: &Path, index: &LocationIndex) -> Result<Sce
         None => [0.0, 0.0, -STANDARD_GRAVITY_M_S2],
     };
 
+    let max_clump_spheres = raw.fidelity.as_ref().and_then(|f| f.max_clump_spheres);
+    if max_clump_spheres == Some(0) {
+        c.fail("fidelity.max_clump_spheres", 0, "at least 1 sphere per clump");
+    }
     let youngs_modulus_scale = match raw.fidelity.as_ref().and_then(|f| f.youngs_modulus_scale) {
         Some(s) => c.in_range("fidelity.youngs_modulus_scale", s, 1e-6, 1.0, "a factor"),
         None => 1.0,
@@ -266,7 +270,8 @@ pub fn resolve(raw: &RawScene, file: &Path, index: &LocationIndex) -> Result<Sce
     if vibration.is_some() && deck.is_none() {
         c.fail_here("vibration", "a vibration needs a deck to move: add a `deck` section");
     }
-    let feed = raw.feed.as_ref().map(|f| resolve_feed(&mut c, f, &names, &materials, deck.as_ref(), duration_s));
+    let cap = max_clump_spheres.filter(|n| *n >= 1).map(|n| n as usize);
+    let feed = raw.feed.as_ref().map(|f| resolve_feed(&mut c, f, &names, &materials, deck.as_ref(), duration_s, cap));
     if feed.is_some() && deck.is_none() {
         c.fail_here("feed", "a feeder is placed above a deck: add a `deck` section");
     }
@@ -424,7 +429,7 @@ pub fn resolve(raw: &RawScene, file: &Path, index: &LocationIndex) -> Result<Sce
         particles,
         stability,
         outputs,
-        fidelity: Fidelity { youngs_modulus_scale, dt_rayleigh_fraction },
+        fidelity: Fidelity { youngs_modulus_scale, dt_rayleigh_fraction, max_clump_spheres },
         overrides: Vec::new(),
     })
 }
@@ -622,8 +627,9 @@ struct MeasuredTemplate {
     sieve: f64,
 }
 
-/// Reads, generates and measures every template of `feed.templates`.
-fn resolve_templates(c: &mut Checker, f: &RawFeed) -> BTreeMap<String, MeasuredTemplate> {
+/// Reads, generates and measures every template of `feed.templates`, each cut to its
+/// `max_spheres` largest spheres when the scene asks (`fidelity.max_clump_spheres`).
+fn resolve_templates(c: &mut Checker, f: &RawFeed, max_spheres: Option<usize>) -> BTreeMap<String, MeasuredTemplate> {
     let mut out = BTreeMap::new();
     for (name, raw) in f.templates.iter().flatten() {
         let path = format!("feed.templates.{name}");
@@ -659,6 +665,10 @@ fn resolve_templates(c: &mut Checker, f: &RawFeed) -> BTreeMap<String, MeasuredT
                 .map(|t| t.scaled(scale))
                 .map_err(|e| (format!("{path}.generate"), e))
         };
+        let made = made.map(|t| match max_spheres {
+            Some(n) => t.largest(n),
+            None => t,
+        });
         match made {
             Ok(template) => {
                 let mass = mass_properties(&template);
@@ -739,6 +749,7 @@ fn resolve_feed(
     materials: &[Material],
     deck: Option<&Deck>,
     duration_s: f64,
+    max_clump_spheres: Option<usize>,
 ) -> Feed {
     let material = c.material("feed.material", &f.material, names);
     let density = materials.get(material).and_then(|m| m.density_kg_m3).unwrap_or(f64::NAN);
@@ -746,7 +757,7 @@ fn resolve_feed(
     if f.classes.is_empty() {
         c.fail_here("feed.classes", "expected at least one size class");
     }
-    let templates = resolve_templates(c, f);
+    let templates = resolve_templates(c, f, max_clump_spheres);
     let mut total_percent = 0.0;
     let mut sizes_seen: Vec<f64> = Vec::new();
     let classes: Vec<SizeClass> = f

@@ -52,8 +52,45 @@ pub struct KnobSpec {
     pub doc: Option<String>,
     /// The level the others are compared with.
     pub reference: String,
-    /// Level name to its overrides (an empty list: the base scene).
-    pub levels: BTreeMap<String, Vec<String>>,
+    /// Level name to its overrides (an empty list: the base scene), or to a mapping that can
+    /// also analyse a run differently (an analysis-only level).
+    pub levels: BTreeMap<String, LevelSpec>,
+}
+
+/// A level: scene overrides, or a mapping of scene overrides, pipeline parameters and the time
+/// the run is taken to stop at.
+#[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
+#[serde(untagged)]
+pub enum LevelSpec {
+    Scene(Vec<String>),
+    Detailed(LevelDetail),
+}
+
+/// An analysis-only level when `pipeline_set` or `until_s` is given: it shares the run of its
+/// scene (the base scene's, without `set`) and analyses it into a directory of its own.
+#[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct LevelDetail {
+    /// Scene overrides (KEY=VALUE).
+    #[serde(default)]
+    pub set: Vec<String>,
+    /// Pipeline parameters of this level (NAME=VALUE), after the ladder's `pipeline_set`.
+    #[serde(default)]
+    pub pipeline_set: Vec<String>,
+    /// The run as if it had stopped at this simulated time, s: its cost (wall time, particle-
+    /// and sphere-steps) is read from its diagnostics at that time. The pipeline's window must
+    /// end there too: give it in `pipeline_set` (metrics.yaml: `window_end_s=T`).
+    #[serde(default)]
+    pub until_s: Option<f64>,
+}
+
+impl LevelSpec {
+    fn parts(&self) -> (&[String], &[String], Option<f64>) {
+        match self {
+            LevelSpec::Scene(sets) => (sets, &[], None),
+            LevelSpec::Detailed(d) => (&d.set, &d.pipeline_set, d.until_s),
+        }
+    }
 }
 
 /// One row of the report before its numbers: a knob at a level, and its run.
@@ -63,6 +100,18 @@ pub struct Point {
     pub level: String,
     pub reference: bool,
     pub run: usize,
+    /// An analysis-only level: how it analyses its run.
+    pub analysis: Option<Analysis>,
+}
+
+/// How an analysis-only level analyses the run it shares.
+#[derive(Debug, Clone)]
+pub struct Analysis {
+    /// Where its pipeline writes (`OUT/knob=K/level=L/metrics`).
+    pub dir: PathBuf,
+    /// The ladder's pipeline parameters, then the level's.
+    pub pipeline_sets: Vec<(String, String)>,
+    pub until_s: Option<f64>,
 }
 
 /// The planned ladder: its runs (shared between points with the same overrides) and points.
@@ -113,15 +162,16 @@ pub fn plan(file: &Path, out: &Path) -> Result<Ladder, Error> {
             .collect()
     };
     let common = parse_sets("set", &spec.set)?;
-    let pipeline_sets = spec
-        .pipeline_set
-        .iter()
-        .enumerate()
-        .map(|(i, s)| {
-            crate::pipeline::parse_override(s)
-                .map_err(|_| fail(&format!("pipeline_set[{i}]"), format!("`{s}`: expected NAME=VALUE")))
-        })
-        .collect::<Result<Vec<_>, _>>()?;
+    let parse_pipeline_sets = |path: &str, sets: &[String]| -> Result<Vec<(String, String)>, Error> {
+        sets.iter()
+            .enumerate()
+            .map(|(i, s)| {
+                crate::pipeline::parse_override(s)
+                    .map_err(|_| fail(&format!("{path}[{i}]"), format!("`{s}`: expected NAME=VALUE")))
+            })
+            .collect()
+    };
+    let pipeline_sets = parse_pipeline_sets("pipeline_set", &spec.pipeline_set)?;
     let scene = here.join(&spec.scene);
     let pipeline = here.join(&spec.pipeline);
     if spec.knobs.is_empty() {
@@ -144,8 +194,9 @@ pub fn plan(file: &Path, out: &Path) -> Result<Ladder, Error> {
         if !k.levels.contains_key(&k.reference) {
             return Err(fail(&format!("{path}.reference"), format!("`{}` is not one of its levels", k.reference)));
         }
-        for (level, sets) in &k.levels {
+        for (level, level_spec) in &k.levels {
             let lpath = format!("{path}.levels.{level}");
+            let (sets, own_pipeline_sets, until_s) = level_spec.parts();
             if !is_identifier(level) {
                 return Err(fail(
                     &lpath,
@@ -180,7 +231,22 @@ pub fn plan(file: &Path, out: &Path) -> Result<Ladder, Error> {
                     runs.len() - 1
                 }
             };
-            points.push(Point { knob: knob.clone(), level: level.clone(), reference: *level == k.reference, run });
+            if let Some(t) = until_s.filter(|t| !(t.is_finite() && *t > 0.0)) {
+                return Err(fail(&format!("{lpath}.until_s"), format!("a simulated time > 0 s, not {t}")));
+            }
+            let own_pipeline_sets = parse_pipeline_sets(&format!("{lpath}.pipeline_set"), own_pipeline_sets)?;
+            let analysis = (!own_pipeline_sets.is_empty() || until_s.is_some()).then(|| Analysis {
+                dir: out.join(format!("knob={knob}")).join(format!("level={level}")).join("metrics"),
+                pipeline_sets: pipeline_sets.iter().cloned().chain(own_pipeline_sets).collect(),
+                until_s,
+            });
+            points.push(Point {
+                knob: knob.clone(),
+                level: level.clone(),
+                reference: *level == k.reference,
+                run,
+                analysis,
+            });
         }
     }
     // the shared base run first: every knob's difference needs it
@@ -216,7 +282,89 @@ pub fn run(file: &Path, out: &Path, options: &RunOptions) -> Result<PathBuf, Err
         }
         results.push(result);
     }
-    write_report(&ladder, &results, out)
+    let per_point: Vec<RunResult> = ladder
+        .points
+        .iter()
+        .map(|p| match &p.analysis {
+            None => Ok(results[p.run].clone()),
+            Some(a) => analyse(&ladder.runs[p.run], &results[p.run], a),
+        })
+        .collect::<Result<_, _>>()?;
+    write_report(&ladder, &per_point, out)
+}
+
+/// An analysis-only level: its pipeline on the shared run (again only when its summary is older
+/// than the run), and the run's cost at `until_s`.
+fn analyse(spec: &RunSpec, run: &RunResult, a: &Analysis) -> Result<RunResult, Error> {
+    if run.status != "complete" {
+        return Ok(run.clone());
+    }
+    let failed = |why: String| RunResult { status: "failed".into(), error: Some(why), manifest: None, summary: None };
+    let mut manifest = run.manifest.clone();
+    if let (Some(t), Some(m)) = (a.until_s, manifest.as_mut()) {
+        match cost_until(&spec.dir, t, m) {
+            Ok(()) => {}
+            Err(why) => return Ok(failed(why)),
+        }
+    }
+    let summary_path = a.dir.join("summary.json");
+    let modified = |p: &Path| std::fs::metadata(p).ok()?.modified().ok();
+    if modified(&summary_path).zip(modified(&spec.dir.join("manifest.json"))).is_none_or(|(s, m)| s < m) {
+        match crate::pipeline::run(&spec.pipeline, &spec.dir, Some(&a.dir), &a.pipeline_sets, false) {
+            Ok(_) => {}
+            Err(Error::Run(message)) => {
+                return Ok(RunResult { status: "no_result".into(), error: Some(message), manifest, summary: None });
+            }
+            Err(other) => return Err(other),
+        }
+    }
+    let summary = std::fs::read_to_string(&summary_path).ok().and_then(|t| serde_json::from_str(&t).ok());
+    Ok(RunResult { status: "complete".into(), error: None, manifest, summary })
+}
+
+/// The cost of a run up to simulated time `t`, from its diagnostics (sampled every
+/// `outputs.diagnostics.interval_s`): the wall time at the last sample at or before t, and the
+/// particle-steps as the sum over the samples of particles alive times steps since the one
+/// before (the sphere-steps in the run's own ratio).
+fn cost_until(dir: &Path, t: f64, m: &mut crate::output::manifest::Manifest) -> Result<(), String> {
+    if t > m.simulated_time_s * (1.0 + 1e-12) {
+        return Err(format!("until_s = {t} s is past the run's end ({} s)", m.simulated_time_s));
+    }
+    let source = crate::pipeline::inputs::open_run_table(&dir.join("manifest.json"), dir, "diagnostics")
+        .map_err(|e| format!("reading the run's diagnostics: {e}"))?
+        .ok_or_else(|| {
+            format!("until_s needs the run's diagnostics (outputs.diagnostics), and {} has none", dir.display())
+        })?;
+    let rows = source
+        .scan()
+        .and_then(|lf| {
+            lf.filter(col("time_s").lt_eq(lit(t * (1.0 + 1e-12))))
+                .select([col("time_s"), col("step"), col("particles_alive"), col("wall_time_s")])
+                .sort(["step"], Default::default())
+                .collect()
+        })
+        .map_err(|e| format!("reading the run's diagnostics: {e}"))?;
+    let values = |name: &str| -> Result<Vec<f64>, String> {
+        let c = rows.column(name).and_then(|c| c.cast(&DataType::Float64)).map_err(|e| e.to_string())?;
+        Ok(c.f64().map_err(|e| e.to_string())?.into_no_null_iter().collect())
+    };
+    let (time, step, alive, wall) =
+        (values("time_s")?, values("step")?, values("particles_alive")?, values("wall_time_s")?);
+    let (Some(&last_t), Some(&last_wall)) = (time.last(), wall.last()) else {
+        return Err(format!("the run's diagnostics have no sample at or before {t} s"));
+    };
+    let mut particle_steps = 0.0;
+    let mut previous = 0.0;
+    for (s, n) in step.iter().zip(&alive) {
+        particle_steps += n * (s - previous);
+        previous = *s;
+    }
+    let sphere_ratio = if m.particle_steps > 0 { m.sphere_steps as f64 / m.particle_steps as f64 } else { 1.0 };
+    m.simulated_time_s = last_t;
+    m.wall_time_s = last_wall;
+    m.particle_steps = particle_steps.round() as u64;
+    m.sphere_steps = (particle_steps * sphere_ratio).round() as u64;
+    Ok(())
 }
 
 /// The report table: one row per point.
@@ -249,14 +397,15 @@ pub fn report_frame(ladder: &Ladder, results: &[RunResult]) -> PolarsResult<Data
         .map(|m| Metric::Scalar(m))
         .chain(classes.iter().flat_map(|&c| CLASS_METRICS.iter().map(move |m| Metric::Class(c, m))))
         .collect();
-    let reference_of = |knob: &str| ladder.points.iter().find(|p| p.knob == knob && p.reference).map(|p| p.run);
+    // results are per point; the reference of a knob is a point too
+    let reference_of = |knob: &str| ladder.points.iter().position(|p| p.knob == knob && p.reference);
     let mut columns: Vec<Column> = Vec::new();
     let text = |name: &str, f: &dyn Fn(&Point, &RunResult) -> Option<String>| -> Column {
-        let v: Vec<Option<String>> = ladder.points.iter().map(|p| f(p, &results[p.run])).collect();
+        let v: Vec<Option<String>> = ladder.points.iter().zip(results).map(|(p, r)| f(p, r)).collect();
         Column::new(name.into(), v)
     };
     let number = |name: &str, f: &dyn Fn(&Point, &RunResult) -> Option<f64>| -> Column {
-        let v: Vec<Option<f64>> = ladder.points.iter().map(|p| f(p, &results[p.run])).collect();
+        let v: Vec<Option<f64>> = ladder.points.iter().zip(results).map(|(p, r)| f(p, r)).collect();
         Column::new(name.into(), v)
     };
     columns.push(text("knob", &|p, _| Some(p.knob.clone())));
@@ -286,8 +435,15 @@ pub fn report_frame(ladder: &Ladder, results: &[RunResult]) -> PolarsResult<Data
             if p.reference {
                 return metric(r, m).0.map(|_| 0.0);
             }
-            let reference = &results[reference_of(&p.knob)?];
-            Some(metric(r, m).1?.hypot(metric(reference, m).1?))
+            let at = reference_of(&p.knob)?;
+            let (se, se_ref) = (metric(r, m).1?, metric(&results[at], m).1?);
+            // the same run analysed twice (a window inside the reference's): the two estimates
+            // are correlated, Cov = Var(reference), so Var(difference) = se^2 - se_ref^2
+            Some(if ladder.points[at].run == p.run {
+                (se * se - se_ref * se_ref).max(0.0).sqrt()
+            } else {
+                se.hypot(se_ref)
+            })
         }));
     }
     DataFrame::new(ladder.points.len(), columns)
@@ -376,9 +532,9 @@ mod tests {
         let ladder = Ladder {
             runs: vec![spec("a"), spec("b"), spec("c")],
             points: vec![
-                Point { knob: "k".into(), level: "ref".into(), reference: true, run: 0 },
-                Point { knob: "k".into(), level: "fast".into(), reference: false, run: 1 },
-                Point { knob: "k".into(), level: "broken".into(), reference: false, run: 2 },
+                Point { knob: "k".into(), level: "ref".into(), reference: true, run: 0, analysis: None },
+                Point { knob: "k".into(), level: "fast".into(), reference: false, run: 1, analysis: None },
+                Point { knob: "k".into(), level: "broken".into(), reference: false, run: 2, analysis: None },
             ],
         };
         let results = vec![

@@ -14,10 +14,11 @@ fn the_ladder_reports_error_against_run_time() {
     for f in ["report.parquet", "report.csv", "report.md", "figures/efficiency.png", "figures/d50_mm.png"] {
         assert!(out.join(f).exists(), "{f}");
     }
-    // one row per (knob, level): 3 + 2 + 2, the three reference rows sharing one run
+    // one row per (knob, level): 3 + 2 + 2 + 3, the four reference rows and the two analysis-only
+    // levels sharing one run
     let rows =
         duckdb_rows(&out, "SELECT knob, level, status, reference FROM 'RUN/report.parquet' ORDER BY knob, level");
-    assert_eq!(rows.len(), 7, "{rows:?}");
+    assert_eq!(rows.len(), 10, "{rows:?}");
     assert!(out.join("knob=reference/level=reference/manifest.json").exists());
     let unstable = duckdb_rows(&out, "SELECT status, cause FROM 'RUN/report.parquet' WHERE level = 'rayleigh_0.9'");
     assert!(unstable[0].starts_with("unstable") && unstable[0].contains("went unstable"), "{unstable:?}");
@@ -57,6 +58,43 @@ fn the_ladder_reports_error_against_run_time() {
         let p = |s: &serde_json::Value| s["classes"][6]["partition_oversize"].as_f64().unwrap();
         assert_eq!(summary["classes"][6]["size_class"], 6);
         assert!((num(8) - (p(&summary) - p(&reference))).abs() < 1e-15, "{knob}: class 6");
+    }
+    // Analysis-only levels: the reference run analysed again, into their own directories; the
+    // run stopped at 0.7 s costs what the diagnostics say it had cost at 0.7 s, and a window
+    // inside the reference's differs from it with se sqrt(se^2 - se_ref^2) (nested estimates).
+    let read = |p: &std::path::Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+    };
+    let reference = read(&out.join("knob=reference/level=reference/metrics/summary.json"));
+    let reference_manifest = read(&out.join("knob=reference/level=reference/manifest.json"));
+    let at_0_7 = duckdb_rows(
+        &out.join("knob=reference/level=reference"),
+        "SELECT max(wall_time_s), max(time_s) FROM 'RUN/diagnostics/*.parquet' WHERE time_s <= 0.7 + 1e-9",
+    );
+    let at_0_7: Vec<f64> = at_0_7[0].split_whitespace().map(|v| v.parse().unwrap()).collect();
+    for (level, wall, simulated) in
+        [("until_0.7", at_0_7[0], at_0_7[1]), ("start_0.6", reference_manifest["wall_time_s"].as_f64().unwrap(), 1.0)]
+    {
+        let dir = out.join(format!("knob=window/level={level}"));
+        assert!(!dir.join("manifest.json").exists(), "{level}: no run of its own");
+        let summary = read(&dir.join("metrics/summary.json"));
+        let row = duckdb_rows(
+            &out,
+            &format!(
+                "SELECT status, wall_time_s, simulated_time_s, undersize_recovery, undersize_recovery_diff_se, particle_steps FROM 'RUN/report.parquet' WHERE knob = 'window' AND level = '{level}'"
+            ),
+        );
+        let v: Vec<&str> = row[0].split_whitespace().collect();
+        assert_eq!(v[0], "complete", "{level}: {row:?}");
+        let num = |i: usize| v[i].parse::<f64>().unwrap();
+        assert_eq!(num(1), wall, "{level}: wall time");
+        assert!((num(2) - simulated).abs() < 1e-9, "{level}: simulated time {}", num(2));
+        assert_eq!(num(3), summary["undersize_recovery"].as_f64().unwrap(), "{level}: its own analysis");
+        let se_of = |s: &serde_json::Value| s["undersize_recovery_se"].as_f64().unwrap();
+        let (se, se_ref) = (se_of(&summary), se_of(&reference));
+        assert!((num(4) - (se * se - se_ref * se_ref).max(0.0).sqrt()).abs() < 1e-15, "{level}: nested diff se");
+        let full = reference_manifest["particle_steps"].as_f64().unwrap();
+        assert!(num(5) <= full * (1.0 + 1e-12) && num(5) > 0.0, "{level}: particle-steps {} of {full}", num(5));
     }
     // a second invocation keeps every run: nothing is simulated again
     let stamp = |p: &str| std::fs::metadata(out.join(p)).unwrap().modified().unwrap();

@@ -155,3 +155,60 @@ fn a_run_records_its_overrides_and_resumes_with_them() {
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     assert_eq!(crate::resume::tables(&killed), complete);
 }
+
+/// The shape knob: `fidelity.max_clump_spheres=N` cuts every template of the study's clump scene
+/// to its N largest spheres, and changes nothing but the clumps (their spheres and what follows
+/// from them: scale to the sieve size, volume, mass, inertia, bounding radius; the class's
+/// largest radius, particle mass and particles a second) and the fidelity record. With N = 1 every clump is one sphere of the class's size
+/// (its sieve size is its diameter); N at least the largest template's 8 changes nothing.
+#[test]
+fn the_shape_knob_keeps_the_largest_spheres() {
+    let path = repo().join("scenes/open-area-7x7-clumps.yaml");
+    let load = |sets: &[&str]| {
+        let parsed: Vec<_> = sets.iter().map(|s| overrides::parse(s).unwrap()).collect();
+        screenflow::scene::load_with(&path, &parsed).unwrap().0
+    };
+    let full = load(&[]);
+    let value = |s: &screenflow::scene::Scene| serde_json::to_value(s).unwrap();
+    for n in [1usize, 3] {
+        let set = format!("fidelity.max_clump_spheres={n}");
+        let cut = load(&[&set]);
+        assert_eq!(cut.fidelity.max_clump_spheres, Some(n as u32));
+        let (feed, full_feed) = (cut.feed.as_ref().unwrap(), full.feed.as_ref().unwrap());
+        for (class, full_class) in feed.classes.iter().zip(&full_feed.classes) {
+            for (clump, full_clump) in class.clumps.iter().zip(&full_class.clumps) {
+                assert_eq!(clump.template, full_clump.template);
+                assert_eq!(clump.spheres_m.len(), n.min(full_clump.spheres_m.len()), "{set}: {}", clump.template);
+                // the kept radii are the n largest, in template units (metres over the scale)
+                let mut radii: Vec<f64> = full_clump.spheres_m.iter().map(|s| s[3] / full_clump.scale).collect();
+                radii.sort_by(|a, b| b.total_cmp(a));
+                let mut kept: Vec<f64> = clump.spheres_m.iter().map(|s| s[3] / clump.scale).collect();
+                kept.sort_by(|a, b| b.total_cmp(a));
+                for (k, r) in kept.iter().zip(&radii) {
+                    assert!((k - r).abs() <= 1e-12 * r, "{set}: {} radius {k} against {r}", clump.template);
+                }
+                if n == 1 {
+                    let r = clump.spheres_m[0][3];
+                    assert!((2.0 * r - class.size_m).abs() <= 1e-12 * class.size_m, "one sphere of the class size");
+                    assert!(clump.spheres_m[0][..3].iter().all(|x| x.abs() < 1e-15), "centred on its mass");
+                }
+            }
+        }
+        // everything else of the resolved scene is the same
+        let (mut a, mut b) = (value(&cut), value(&full));
+        for v in [&mut a, &mut b] {
+            for c in v["feed"]["classes"].as_array_mut().unwrap() {
+                for key in ["clumps", "radius_m", "particle_mass_kg", "particles_per_s"] {
+                    c[key] = serde_json::Value::Null;
+                }
+            }
+            v["fidelity"] = serde_json::Value::Null;
+            v["overrides"] = serde_json::Value::Null;
+        }
+        assert_eq!(a, b, "{set} changed more than the clumps");
+    }
+    assert_eq!(value(&load(&["fidelity.max_clump_spheres=8"]))["feed"], value(&full)["feed"]);
+    let out = screenflow(&["check", path.to_str().unwrap(), "--set", "fidelity.max_clump_spheres=0"]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("fidelity.max_clump_spheres"), "{}", stderr(&out));
+}

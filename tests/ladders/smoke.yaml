@@ -26,3 +26,10 @@ knobs:
     levels:
       scene: []
       sheet: [deck.thickness_mm=0]
+  window:
+    doc: the reference run analysed as if it had stopped at 0.7 s, and with 0.2 s more warm-up discarded (analysis-only levels)
+    reference: scene
+    levels:
+      scene: []
+      until_0.7: {until_s: 0.7, pipeline_set: [end_s=0.7]}
+      start_0.6: {pipeline_set: [start_s=0.6]}

@@ -11,16 +11,19 @@
 //! (validation.md 5.1); `difference` = E - R_u measures misplaced oversize in the undersize.
 //!
 //! Error bars: the ratios (f, c, E, R_u and their difference) are estimated from the window's
-//! sums, and their standard errors by the delete-one-batch jackknife of those sums
-//! ([`super::jackknife_se`]): the mean of per-batch ratios would weigh a batch with three coarse
-//! particles in the oversize like one with thirty, and overstate the error of E severalfold.
-//! The undersize mass, a sum over the batches, has sqrt(batches) * sd of its batch values. The
-//! batches table keeps the per-batch ratios, to look at.
+//! sums, and their standard errors by the delete-one-batch jackknife of those sums corrected for
+//! the hold-up finer and coarser than the cut ([`super::output_analysis::buffered_jackknife_se`]):
+//! the mean of per-batch ratios would weigh a batch with three coarse particles in the oversize
+//! like one with thirty, and the bare jackknife counts the hold-up's fluctuation at every batch
+//! edge where the window's sums feel it at two. The undersize mass, a sum over the batches, has
+//! the same correction ([`super::output_analysis::buffered_sum_variance`]). The batches table
+//! keeps the per-batch ratios, to look at.
 
 use polars::prelude::*;
 use serde_json::json;
 
-use super::{Ctx, StepResult, Window, batch_sum_se, f64_at, f64_values, is_event, jackknife_se, mass_where};
+use super::output_analysis::{buffered_jackknife_se, buffered_sum_variance};
+use super::{Ctx, StepResult, Window, batch_sum_se, f64_at, f64_values, is_event, mass_where};
 
 /// Relative slack of the size comparison.
 pub const SIZE_EPS: f64 = 1e-9;
@@ -76,7 +79,9 @@ fn aggregations(cut_size_mm: f64) -> Vec<Expr> {
         mass_where(is_event("discharge").and(coarse.clone())).alias("oversize_coarse_mass_kg"),
         mass_where(is_event("pass")).alias("undersize_mass_kg"),
         mass_where(is_event("pass").and(coarse.clone().not())).alias("passed_fine_mass_kg"),
-        mass_where(is_event("pass").and(coarse)).alias("undersize_coarse_mass_kg"),
+        mass_where(is_event("pass").and(coarse.clone())).alias("undersize_coarse_mass_kg"),
+        mass_where(is_event("lost").and(coarse.clone().not())).alias("lost_fine_mass_kg"),
+        mass_where(is_event("lost").and(coarse)).alias("lost_coarse_mass_kg"),
     ]
 }
 
@@ -92,16 +97,26 @@ fn ratios() -> Vec<Expr> {
     ]
 }
 
-/// The summed masses of a window (or batch) the ratios are computed from, in this order.
-type Sums = [f64; 6];
-const SUM_COLUMNS: [&str; 6] = [
+/// The summed masses of a window (or batch) the ratios and the hold-up changes are computed
+/// from, in this order.
+type Sums = [f64; 9];
+const SUM_COLUMNS: [&str; 9] = [
     "fed_mass_kg",
     "fed_coarse_mass_kg",
     "fed_fine_mass_kg",
     "oversize_mass_kg",
     "oversize_coarse_mass_kg",
     "passed_fine_mass_kg",
+    "undersize_coarse_mass_kg",
+    "lost_fine_mass_kg",
+    "lost_coarse_mass_kg",
 ];
+
+/// The change of the hold-up finer and coarser than the cut over a batch: fed minus passed,
+/// discharged and lost.
+fn holdup_change(s: &Sums) -> [f64; 2] {
+    [s[2] - s[5] - (s[3] - s[4]) - s[7], s[1] - s[6] - s[4] - s[8]]
+}
 
 fn ratio(a: f64, b: f64) -> Option<f64> {
     (b > 0.0).then_some(a / b)
@@ -149,13 +164,15 @@ pub fn run(ctx: &Ctx, events: &str, w: Window, cut_size_mm: f64, cut_source: &st
         (0..batches.height()).map(|i| std::array::from_fn(|k| cols[k][i].unwrap_or(0.0))).collect()
     };
     let (f_of, c_of, e_of, r_of) = (feed_coarse_fraction, oversize_coarse_fraction, equation_1, undersize_recovery);
-    let f_se = jackknife_se(&sums, f_of);
-    let c_se = jackknife_se(&sums, c_of);
-    let e_se = jackknife_se(&sums, e_of);
-    let r_se = jackknife_se(&sums, r_of);
-    let d_se = jackknife_se(&sums, |s| Some(e_of(s)? - r_of(s)?));
-    let under_b: Vec<f64> = f64_values(&batches, "undersize_mass_kg")?.into_iter().map(|v| v.unwrap_or(0.0)).collect();
-    let under_se = batch_sum_se(&under_b);
+    let se = |theta: &dyn Fn(&Sums) -> Option<f64>| buffered_jackknife_se(&sums, holdup_change, theta);
+    let f_se = se(&f_of);
+    let c_se = se(&c_of);
+    let e_se = se(&e_of);
+    let r_se = se(&r_of);
+    let d_se = se(&|s| Some(e_of(s)? - r_of(s)?));
+    let under_b: Vec<f64> = sums.iter().map(|s| s[5] + s[6]).collect();
+    let changes: Vec<[f64; 2]> = sums.iter().map(holdup_change).collect();
+    let under_se = buffered_sum_variance(&under_b, &changes).map(f64::sqrt).or_else(|| batch_sum_se(&under_b));
 
     let reason = match (e, r) {
         (Some(_), Some(_)) => None,
@@ -248,7 +265,7 @@ mod tests {
     /// fed in or in the next, with equal chance. Nothing coarse passes: E = R_u = 0.7 in the
     /// long run.
     fn window(rng: &mut ChaCha8Rng, b: usize, straddle: f64) -> Vec<Sums> {
-        let mut sums = vec![[0.0; 6]; b + 2];
+        let mut sums = vec![[0.0; 9]; b + 2];
         for fed_in in 0..=b {
             let exit = |rng: &mut ChaCha8Rng| fed_in + usize::from(rng.random::<f64>() < straddle);
             for _ in 0..400 {
@@ -287,19 +304,19 @@ mod tests {
             (0, Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
         for _ in 0..trials {
             let batches = window(&mut rng, b, straddle);
-            let mut total = [0.0; 6];
+            let mut total = [0.0; 9];
             for s in &batches {
-                for k in 0..6 {
+                for k in 0..9 {
                     total[k] += s[k];
                 }
             }
             let e = equation_1(&total).unwrap();
-            let se = jackknife_se(&batches, equation_1).unwrap();
+            let se = super::super::jackknife_se(&batches, equation_1).unwrap();
             covered += usize::from((e - 0.7).abs() <= t_975 * se);
             es.push(e);
             jk.push(se);
             rs.push(undersize_recovery(&total).unwrap());
-            rjk.push(jackknife_se(&batches, undersize_recovery).unwrap());
+            rjk.push(super::super::jackknife_se(&batches, undersize_recovery).unwrap());
             let per_batch: Vec<f64> = batches.iter().filter_map(equation_1).collect();
             old.push(super::super::batch_se(&per_batch).unwrap());
         }
@@ -327,6 +344,89 @@ mod tests {
             let [coverage, jk, old, _] = experiment(straddle, 2000, 10, 2.262);
             assert!(coverage >= 0.95 && (1.0..most).contains(&jk), "straddle {straddle}: coverage {coverage}, {jk}");
             assert!(old > 3.0 * jk, "straddle {straddle}: per-batch means {old}, jackknife {jk}");
+        }
+    }
+
+    /// A screen as the feeder makes it: exact in mass over time, each batch (of unit length) fed
+    /// 200 fine particles of 1 g and 3 coarse ones of 20 g at even times; a fine particle stays
+    /// an exponential time of mean `tau` batches and passes with probability 0.7, else is
+    /// discharged; a coarse one stays `1.5 tau` on average and is discharged. E = R_u = 0.7 in
+    /// the long run. The window of `b` batches follows 12 tau of warm-up.
+    fn buffered_window(rng: &mut ChaCha8Rng, b: usize, tau: f64) -> Vec<Sums> {
+        let warm = (12.0 * tau).ceil() as usize;
+        let mut sums = vec![[0.0; 9]; b];
+        let mut add = |t: f64, k: usize, m: f64| {
+            let j = t.floor() as isize - warm as isize;
+            if (0..b as isize).contains(&j) {
+                sums[j as usize][k] += m;
+            }
+        };
+        for batch in 0..warm + b {
+            for i in 0..200 {
+                let fed = batch as f64 + (i as f64 + 0.5) / 200.0;
+                let out = fed - tau * (1.0 - rng.random::<f64>()).ln();
+                add(fed, 0, 1e-3);
+                add(fed, 2, 1e-3);
+                if rng.random::<f64>() < 0.7 {
+                    add(out, 5, 1e-3);
+                } else {
+                    add(out, 3, 1e-3);
+                }
+            }
+            for i in 0..3 {
+                let fed = batch as f64 + (i as f64 + 0.5) / 3.0;
+                let out = fed - 1.5 * tau * (1.0 - rng.random::<f64>()).ln();
+                add(fed, 0, 20e-3);
+                add(fed, 1, 20e-3);
+                add(out, 3, 20e-3);
+                add(out, 4, 20e-3);
+            }
+        }
+        sums
+    }
+
+    /// The hold-up correction against the truth on 2,000 synthetic windows of the buffered
+    /// screen above, 10 batches, particles staying 0.5 and 2 batches on average (batches shorter
+    /// than the residence time, as on the smoke run). The 95 % interval (Student t, 9 degrees of
+    /// freedom, as for the jackknife) covers 0.7 93 to 98 % of the time (measured: E 97.4 and
+    /// 96.3 %, R_u 95.2 and 95.0 %; E, a ratio of a few coarse particles, is skewed and its
+    /// interval a little conservative), and the mean se is within 20 % of the spread of the
+    /// estimates over the windows (measured 0.84 to 0.98). The bare jackknife overstates the
+    /// spread of E 2.4x and 1.7x.
+    #[test]
+    fn the_hold_up_correction_against_the_truth() {
+        for tau in [0.5, 2.0] {
+            let mut rng = ChaCha8Rng::seed_from_u64(11);
+            let (mut covered, mut values, mut errors, mut bare) =
+                ([0usize; 2], [vec![], vec![]], [vec![], vec![]], vec![]);
+            let trials = 2000;
+            for _ in 0..trials {
+                let batches = buffered_window(&mut rng, 10, tau);
+                let mut total = [0.0; 9];
+                for s in &batches {
+                    for k in 0..9 {
+                        total[k] += s[k];
+                    }
+                }
+                for (i, theta) in [equation_1 as fn(&Sums) -> Option<f64>, undersize_recovery].iter().enumerate() {
+                    let value = theta(&total).unwrap();
+                    let se = buffered_jackknife_se(&batches, holdup_change, theta).unwrap();
+                    covered[i] += usize::from((value - 0.7).abs() <= 2.262 * se);
+                    values[i].push(value);
+                    errors[i].push(se);
+                }
+                bare.push(super::super::jackknife_se(&batches, equation_1).unwrap());
+            }
+            let spread = |v: &[f64]| super::super::mean_sd(v).1.unwrap();
+            let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+            for (i, name) in ["E", "R_u"].iter().enumerate() {
+                let coverage = covered[i] as f64 / trials as f64;
+                let ratio = mean(&errors[i]) / spread(&values[i]);
+                assert!((0.93..=0.98).contains(&coverage), "tau {tau}, {name}: coverage {coverage}");
+                assert!((0.8..=1.2).contains(&ratio), "tau {tau}, {name}: se / spread {ratio}");
+            }
+            let bare = mean(&bare) / spread(&values[0]);
+            assert!(bare > 1.5, "tau {tau}: the bare jackknife's se of E over its spread, {bare}");
         }
     }
 }

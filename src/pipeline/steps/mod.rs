@@ -7,6 +7,7 @@
 pub mod cut_points;
 pub mod efficiency;
 pub mod fates;
+pub mod output_analysis;
 pub mod partition;
 pub mod passage;
 pub mod residence_time;

@@ -3,9 +3,10 @@
 //! the window of a `fates` step (lost mass belongs to neither product and is left out).
 //!
 //! A class with neither discharged nor passed mass has no coefficient: null, with the reason.
-//! The standard error is the delete-one-batch jackknife of the ratio of the window's sums
-//! (steps::jackknife_se): a coarse class has a few particles per batch, and the spread of its
-//! per-batch ratios (kept in the batches table) would overstate the error of the window's P.
+//! The standard error is the delete-one-batch jackknife of the ratio of the window's sums,
+//! corrected for the class's hold-up on the deck (steps::output_analysis::buffered_jackknife_se):
+//! a coarse class has a few particles per batch, and the spread of its per-batch ratios (kept in
+//! the batches table) would overstate the error of the window's P.
 
 use polars::prelude::*;
 use serde_json::json;
@@ -42,28 +43,31 @@ fn coefficient() -> Expr {
         .alias("partition_oversize")
 }
 
-/// Per class, the delete-one-batch jackknife standard error of discharged / (discharged +
-/// passed) from the batches' masses (a batch without the class's events counts 0 of each), and
+/// Per class, the hold-up-corrected jackknife standard error of discharged / (discharged +
+/// passed) from the batches' masses and hold-up changes (a batch without the class's events counts 0 of each), and
 /// the number of batches.
 fn jackknife_by_class(batches: &DataFrame) -> PolarsResult<DataFrame> {
     let classes = batches.column("size_class")?.u16()?;
     let discharged = super::f64_values(batches, "discharged_mass_kg")?;
     let passed = super::f64_values(batches, "passed_mass_kg")?;
+    let change = super::f64_values(batches, "holdup_change_kg")?;
     let ids = batches.column("batch")?.u32()?;
-    let mut by_class: std::collections::BTreeMap<u16, std::collections::BTreeMap<u32, [f64; 2]>> = Default::default();
+    let mut by_class: std::collections::BTreeMap<u16, std::collections::BTreeMap<u32, [f64; 3]>> = Default::default();
     let n_batches = ids.iter().flatten().collect::<std::collections::BTreeSet<_>>().len();
     for row in 0..batches.height() {
         let (Some(c), Some(b)) = (classes.get(row), ids.get(row)) else { continue };
         let m = by_class.entry(c).or_default().entry(b).or_default();
         m[0] += discharged[row].unwrap_or(0.0);
         m[1] += passed[row].unwrap_or(0.0);
+        m[2] += change[row].unwrap_or(0.0);
     }
     let (mut class, mut se, mut used) = (Vec::new(), Vec::new(), Vec::new());
     for (c, rows) in by_class {
-        let mut sums: Vec<[f64; 2]> = rows.into_values().collect();
-        sums.resize(n_batches.max(sums.len()), [0.0; 2]);
+        let mut sums: Vec<[f64; 3]> = rows.into_values().collect();
+        sums.resize(n_batches.max(sums.len()), [0.0; 3]);
         class.push(c);
-        se.push(super::jackknife_se(&sums, |s| (s[0] + s[1] > 0.0).then(|| s[0] / (s[0] + s[1]))));
+        let coefficient = |s: &[f64; 3]| (s[0] + s[1] > 0.0).then(|| s[0] / (s[0] + s[1]));
+        se.push(super::output_analysis::buffered_jackknife_se(&sums, |s| [s[2]], coefficient));
         used.push(sums.len() as u32);
     }
     df!("size_class" => class, "partition_oversize_se" => se, "batches_used" => used)

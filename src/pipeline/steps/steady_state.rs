@@ -6,9 +6,13 @@
 //! hold-up on the deck is stationary (validation.md 5.1: evaluate only after hold-up is
 //! stationary, over >= ~3 residence times and >= 10 vibration periods).
 //!
-//! Method `earliest_balanced_start`: bins of `bin_s` from t = 0; the window ends at the end of
-//! the last complete bin while the feed runs; its start is the earliest bin edge t_k such that
-//! over [t_k, end):
+//! Method `mser5_then_balance`: bins of `bin_s` from t = 0; the window ends at the end of the
+//! last complete bin while the feed runs. Its start is the end of the warm-up by MSER-5 (White
+//! 1997; White, Cobb & Spratt 2000; [`super::output_analysis::mser_truncation`]) on two series of
+//! the hold-up on the deck, observed five times a bin and averaged per bin: its mass (which the
+//! coarse classes dominate) and its particle count (the fine ones); the later of the two
+//! truncations. A series still changing at half the run gives no window. The balance tests are
+//! then the verdict on [t_k, end):
 //! 1. for every class with inflow or outflow, |out_c - in_c| <= tolerance * in_c, where in_c is
 //!    the mass fed and out_c the mass passed + discharged + lost in the window;
 //! 2. the hold-up H(t) (mass fed minus mass out since t = 0, at the bin edges) is stationary:
@@ -17,6 +21,10 @@
 //!    (no drift within the window);
 //! 3. the window lasts at least min_residence_times * tau, tau = mean H / feed rate (Little's
 //!    law), and at least min_vibration_periods / f (when the manifest gives f).
+//!
+//! A window that fails them is refused, with what fails. The earliest start that passed them
+//! (the method before MSER-5) took windows that began on the filling ramp whenever the counting
+//! noise of the coarse classes allowed it.
 //!
 //! A run has whole particles: a class of 26.6 mm rock carries a handful of particles on the deck
 //! at a time, so its out - in over a window (= its hold-up at the start minus at the end) moves
@@ -28,9 +36,8 @@
 //! - hold-up start: sigma = sqrt(sum_c q_c mean H_c);
 //! - hold-up drift: that sigma times sqrt(2 / n), n = half the window over tau, at least 1 (the
 //!   half-window means average n roughly independent hold-ups).
-//! `noise_sigmas: 0` gives the bare relative tolerances.
 //!
-//! The earliest such start gives the longest window, hence the smallest error bars.
+//! `noise_sigmas: 0` gives the bare relative tolerances.
 //!
 //! `window_start_s` (and `window_end_s`) given: that window is used as it is, with no detection;
 //! the tests above are judged on it (from the bin edge nearest its start) and reported as its
@@ -39,9 +46,10 @@
 use polars::prelude::*;
 use serde_json::{Value, json};
 
+use super::output_analysis::{batch_count, mser_truncation};
 use super::{Ctx, StepResult, Window, is_event, mass_where};
 
-pub const METHOD: &str = "earliest_balanced_start";
+pub const METHOD: &str = "mser5_then_balance";
 
 pub fn schema() -> Schema {
     super::schema_of(&[
@@ -69,7 +77,9 @@ pub struct Settings {
     pub min_vibration_periods: f64,
     /// Counting-noise allowance in standard deviations (module docs); 0 = none.
     pub noise_sigmas: f64,
-    pub batches: u32,
+    /// Batches of the window for the error bars; None = from the data
+    /// ([`super::output_analysis::batch_count`]).
+    pub batches: Option<u32>,
     /// A window the user gives (module docs); None = detected, or ending with the feed.
     pub window_start_s: Option<f64>,
     pub window_end_s: Option<f64>,
@@ -202,6 +212,50 @@ pub fn run(ctx: &Ctx, events: &str, s: &Settings) -> PolarsResult<StepResult> {
             }
         }
     }
+    // The hold-up observed five times a bin (mass and number on the deck at the end of each
+    // fifth), averaged per bin: the series of MSER-5.
+    let fifths = 5 * n_bins;
+    let fifth_s = s.bin_s / 5.0;
+    let signed = when(is_event("feed")).then(lit(1.0)).otherwise(
+        when(is_event("pass").or(is_event("discharge")).or(is_event("lost"))).then(lit(-1.0)).otherwise(lit(0.0)),
+    );
+    let by_fifth = ctx
+        .events(events)?
+        .filter(col("time_s").lt(lit(n_bins as f64 * s.bin_s)).and(col("time_s").gt_eq(lit(0.0))))
+        .with_column(
+            ((col("time_s") / lit(fifth_s)).floor().cast(DataType::UInt32))
+                .clip_max(lit((fifths.max(1) - 1) as u32))
+                .alias("fifth"),
+        )
+        .group_by([col("fifth")])
+        .agg([(signed.clone() * col("mass_kg")).sum().alias("mass"), signed.sum().alias("count")])
+        .collect()?;
+    let (mut mass_series, mut count_series) = (vec![0.0f64; fifths], vec![0.0f64; fifths]);
+    {
+        let ids = by_fifth.column("fifth")?.u32()?;
+        let (m, n) = (super::f64_values(&by_fifth, "mass")?, super::f64_values(&by_fifth, "count")?);
+        for row in 0..by_fifth.height() {
+            if let Some(j) = ids.get(row).map(|j| j as usize).filter(|j| *j < fifths) {
+                mass_series[j] += m[row].unwrap_or(0.0);
+                count_series[j] += n[row].unwrap_or(0.0);
+            }
+        }
+    }
+    let per_bin_mean = |changes: &[f64]| -> Vec<f64> {
+        let mut running = 0.0;
+        let at_fifths: Vec<f64> = changes
+            .iter()
+            .map(|d| {
+                running += d;
+                running
+            })
+            .collect();
+        at_fifths.chunks(5).map(|c| c.iter().sum::<f64>() / c.len() as f64).collect()
+    };
+    let truncation = [
+        ("hold-up mass", mser_truncation(&per_bin_mean(&mass_series))),
+        ("hold-up particle count", mser_truncation(&per_bin_mean(&count_series))),
+    ];
     let at = |b: usize, c: usize| &mass[b * n_classes + c];
     let out = |m: &[f64; 4]| m[1] + m[2] + m[3];
 
@@ -314,18 +368,28 @@ pub fn run(ctx: &Ctx, events: &str, s: &Settings) -> PolarsResult<StepResult> {
         let k = ((start / s.bin_s).round() as usize).min(n_bins.saturating_sub(2));
         (start, candidates.iter().find(|c| c.start_bin == k).cloned())
     });
-    let chosen = match &given {
+    // Detected: the warm-up is the later MSER-5 truncation of the two hold-up series; the
+    // balance tests at that start are the verdict.
+    let mser_start = truncation.iter().map(|(_, d)| *d).try_fold(0usize, |a, d| d.map(|d| a.max(d)));
+    let verdict = match &given {
         Some((_, verdict)) => verdict.clone(),
-        None => candidates.iter().find(|c| c.score() <= 1.0).cloned(),
+        None => mser_start.and_then(|k| candidates.iter().find(|c| c.start_bin == k).cloned()),
     };
+    let chosen = match &given {
+        Some(_) => verdict.clone(),
+        None => verdict.clone().filter(|c| c.score() <= 1.0),
+    };
+    let batches_for = |length_s: f64, residence_s: f64| s.batches.unwrap_or_else(|| batch_count(length_s, residence_s));
     let window = match &given {
-        Some((start, _)) => {
-            (*start < window_end_s).then_some(Window { start_s: *start, end_s: window_end_s, batches: s.batches })
-        }
+        Some((start, v)) => (*start < window_end_s).then(|| Window {
+            start_s: *start,
+            end_s: window_end_s,
+            batches: batches_for(window_end_s - start, v.as_ref().map_or(0.0, |c| c.residence_s)),
+        }),
         None => chosen.as_ref().map(|c| Window {
             start_s: c.start_bin as f64 * s.bin_s,
             end_s: window_end_s,
-            batches: s.batches,
+            batches: batches_for(window_end_s - c.start_bin as f64 * s.bin_s, c.residence_s),
         }),
     };
 
@@ -387,7 +451,7 @@ pub fn run(ctx: &Ctx, events: &str, s: &Settings) -> PolarsResult<StepResult> {
     info.insert("method".into(), json!(METHOD));
     info.insert(
         "method_description".into(),
-        json!("earliest bin edge t_k such that over [t_k, end): |out_c - in_c| <= max(tolerance * in_c, noise_sigmas * sqrt(2 q_c mean H_c)) for every class carrying mass (out = pass + discharge + lost, q_c = sum m^2 / sum m of its feed); |H(t_k) - mean H| <= max(holdup_tolerance * mean H, noise_sigmas * sigma_H) and |mean H(2nd half) - mean H(1st half)| <= max(holdup_tolerance * mean H, noise_sigmas * sigma_H * sqrt(2 / n)), H = hold-up on the deck, sigma_H = sqrt(sum_c q_c mean H_c), n = max(1, length / 2 / residence time); length >= max(min_residence_times * mean H / feed rate, min_vibration_periods / f)"),
+        json!("start t_k = the later MSER-5 truncation (White 1997) of the hold-up's mass and particle count, observed 5 times a bin; verdict over [t_k, end): |out_c - in_c| <= max(tolerance * in_c, noise_sigmas * sqrt(2 q_c mean H_c)) for every class carrying mass (out = pass + discharge + lost, q_c = sum m^2 / sum m of its feed); |H(t_k) - mean H| <= max(holdup_tolerance * mean H, noise_sigmas * sigma_H) and |mean H(2nd half) - mean H(1st half)| <= max(holdup_tolerance * mean H, noise_sigmas * sigma_H * sqrt(2 / n)), H = hold-up on the deck, sigma_H = sqrt(sum_c q_c mean H_c), n = max(1, length / 2 / residence time); length >= max(min_residence_times * mean H / feed rate, min_vibration_periods / f)"),
     );
     info.insert("bin_s".into(), json!(s.bin_s));
     info.insert("tolerance".into(), json!(s.tolerance));
@@ -396,7 +460,14 @@ pub fn run(ctx: &Ctx, events: &str, s: &Settings) -> PolarsResult<StepResult> {
     info.insert("min_vibration_periods".into(), json!(s.min_vibration_periods));
     info.insert("noise_sigmas".into(), json!(s.noise_sigmas));
     info.insert("vibration_period_s".into(), json!(period_s));
-    info.insert("batches".into(), json!(s.batches));
+    info.insert("batches".into(), json!(window.map(|w| w.batches)));
+    info.insert("batches_from_data".into(), json!(s.batches.is_none()));
+    info.insert(
+        "mser5_start_s".into(),
+        Value::Object(
+            truncation.iter().map(|(name, d)| ((*name).to_string(), json!(d.map(|d| d as f64 * s.bin_s)))).collect(),
+        ),
+    );
     info.insert("data_end_s".into(), json!(data_end_s));
     info.insert("feed_end_s".into(), json!(feed_end_s));
     info.insert("window_s".into(), window.map_or(Value::Null, |w| json!([w.start_s, w.end_s])));
@@ -452,15 +523,25 @@ pub fn run(ctx: &Ctx, events: &str, s: &Settings) -> PolarsResult<StepResult> {
         None
     } else {
         let end = n_bins as f64 * s.bin_s;
-        Some(match candidates.iter().min_by(|a, b| a.score().total_cmp(&b.score())) {
-            None => format!(
+        Some(match (mser_start, &verdict) {
+            (None, _) if n_bins >= 4 => {
+                let unsettled: Vec<&str> =
+                    truncation.iter().filter(|(_, d)| d.is_none()).map(|(name, _)| *name).collect();
+                format!(
+                    "no steady window in [0, {}] s: the {} on the deck {} still changing at half the run (MSER-5 finds no end of the warm-up in the first half). Run the scene longer, or give the window (window_start_s, window_end_s)",
+                    n_bins as f64 * s.bin_s,
+                    unsettled.join(" and the "),
+                    if unsettled.len() > 1 { "are" } else { "is" }
+                )
+            }
+            (_, None) => format!(
                 "no steady window: the events give {n_bins} complete bins of {} s with feed before {end} s; nothing to balance",
                 s.bin_s
             ),
-            Some(best) => {
+            (_, Some(best)) => {
                 info.insert("best_candidate".into(), describe(best));
                 format!(
-                    "no steady window in [0, {end}] s: the closest candidate, [{}, {end}] s, fails because {}. Run the scene longer, loosen the step's tolerance / holdup_tolerance, or give the window (window_start_s, window_end_s)",
+                    "no steady window in [0, {end}] s: after the warm-up that MSER-5 finds, the window [{}, {end}] s fails because {}. Run the scene longer, loosen the step's tolerance / holdup_tolerance, or give the window (window_start_s, window_end_s)",
                     best.start_bin as f64 * s.bin_s,
                     reasons(best).join("; and ")
                 )

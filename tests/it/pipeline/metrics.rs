@@ -167,10 +167,10 @@ fn fates_partition_and_equation_1_by_hand() {
     let meta = parquet_metadata(&out.join("steady_state.parquet"));
     let info = &meta.iter().find(|(k, _)| k == "screenflow.pipeline.info").expect("step info").1;
     let info: Value = serde_json::from_str(info).unwrap();
-    assert_eq!(info["method"], "earliest_balanced_start");
+    assert_eq!(info["method"], "mser5_then_balance");
     assert_eq!(info["tolerance"], 0.05);
     assert_eq!(info["holdup_tolerance"], 0.01);
-    assert_eq!(s["steady_state"]["method"], "earliest_balanced_start");
+    assert_eq!(s["steady_state"]["method"], "mser5_then_balance");
     let steady = table(&out, "steady_state");
     let inside = steady.column("in_window").unwrap().bool().unwrap().iter().filter(|v| *v == Some(true)).count();
     assert_eq!(inside, 42 * 6, "42 bins of the window, 6 classes each");
@@ -315,8 +315,11 @@ fn no_steady_window_fails_with_a_clear_message_and_no_summary() {
     assert_eq!(err.exit_code(), 1);
     let msg = err.to_string();
     assert!(msg.contains("step `steady_state` (steady_state): no steady window"), "{msg}");
-    // With metrics.yaml's counting-noise allowance (3 sigma) the accumulation is still far out.
-    assert!(msg.contains("class 0 (5 mm) has outflow") && msg.contains("off its inflow (tolerance "), "{msg}");
+    // The hold-up grows without end: MSER-5 finds no end of the warm-up in the first half.
+    assert!(
+        msg.contains("the hold-up mass and the hold-up particle count on the deck are still changing at half the run"),
+        "{msg}"
+    );
     assert!(!out.join("summary.json").exists(), "a failed run leaves no summary.json");
     assert!(!out.join("fates.parquet").exists(), "no step after the failing one ran");
     assert!(out.join("steady_state.parquet").exists());
@@ -348,14 +351,16 @@ fn a_given_window_is_used_and_judged() {
     assert!(err.to_string().contains("window_end_s = 11 s is past the end of the data (10.5 s)"), "{err}");
 }
 
-/// The counting-noise allowance (docs/pipelines.md) by hand. One class of m = 2 g fed at 40/s at
-/// t = (j + 1/2) / 40 until 6 s, each particle passing 0.5 s after its feed: at the bin edges
-/// (0.25 s) the deck holds 0, 10 and from 0.5 s on 20 particles, so q = m, mean H = 20 m and the
-/// residence time is 0.5 s. With noise_sigmas = 3 the start test allows 3 sqrt(m 20 m) / (20 m)
-/// = 3 / sqrt(20) = 0.671, which admits the edge 0.25 s (H = 10 m, 50 % off the mean); there
-/// in = 230 particles, out = 220 (feeds before 5.5 s), the class allowance 3 sqrt(2 m 20 m) /
-/// (230 m) = 3 sqrt(40) / 230, and the drift allowance 3 / sqrt(20) sqrt(2 / n), n = 5.75 s / 2
-/// / 0.5 s. Without the allowance the window starts at 0.5 s, where in = out = 220.
+/// The counting-noise allowance (docs/pipelines.md) by hand, and the warm-up that it would have
+/// admitted. One class of m = 2 g fed at 40/s at t = (j + 1/2) / 40 until 6 s, each particle
+/// passing 0.5 s after its feed: at the bin edges (0.25 s) the deck holds 0, 10 and from 0.5 s
+/// on 20 particles, so q = m, mean H = 20 m and the residence time is 0.5 s. With noise_sigmas
+/// = 3 the start test allows 3 sqrt(m 20 m) / (20 m) = 3 / sqrt(20) = 0.671, which admits the
+/// edge 0.25 s (H = 10 m, 50 % off the mean) when that start is given; there in = 230 particles,
+/// out = 220 (feeds before 5.5 s), the class allowance 3 sqrt(2 m 20 m) / (230 m) = 3 sqrt(40) /
+/// 230, and the drift allowance 3 / sqrt(20) sqrt(2 / n), n = 5.75 s / 2 / 0.5 s. Detected, the
+/// window starts where the filling ends, at 0.5 s, with either allowance (MSER-5: the hold-up
+/// is constant from there), where in = out = 220.
 #[test]
 fn counting_noise_allowance_by_hand() {
     let dir = scratch("noise_allowance");
@@ -370,9 +375,11 @@ fn counting_noise_allowance_by_hand() {
     b.write(&run, 1);
 
     let out = dir.join("noise3");
-    run_pipeline(&metrics_yaml(), &run, &out, &[("noise_sigmas", "3")]).unwrap_or_else(|e| panic!("{e}"));
+    let set = [("noise_sigmas", "3"), ("window_start_s", "0.25")];
+    run_pipeline(&metrics_yaml(), &run, &out, &set).unwrap_or_else(|e| panic!("{e}"));
     let s = read_json(&out.join("summary.json"));
     assert_eq!(s["steady_window_s"], serde_json::json!([0.25, 6.0]));
+    assert_eq!(s["steady_state"]["verdict"], "steady: every test passes");
     let w = &s["steady_state"]["at_window"];
     assert_close(num(w, "max_class_imbalance"), 10.0 / 230.0, TOL, "imbalance");
     assert_close(num(w, "max_class_imbalance_allowed"), 3.0 * 40f64.sqrt() / 230.0, TOL, "class allowance");
@@ -382,11 +389,14 @@ fn counting_noise_allowance_by_hand() {
     assert_close(num(w, "holdup_drift_allowed"), 3.0 / 20f64.sqrt() * (2.0 / n as f64).sqrt(), TOL, "drift allowance");
     assert_close(num(w, "mean_residence_s"), 0.5, TOL, "residence");
 
-    let out = dir.join("noise0");
-    run_pipeline(&metrics_yaml(), &run, &out, &[("noise_sigmas", "0")]).unwrap_or_else(|e| panic!("{e}"));
-    let s = read_json(&out.join("summary.json"));
-    assert_eq!(s["steady_window_s"], serde_json::json!([0.5, 6.0]));
-    assert_eq!(num(&s["steady_state"]["at_window"], "max_class_imbalance"), 0.0);
+    for sigmas in ["0", "3"] {
+        let out = dir.join(format!("detected{sigmas}"));
+        run_pipeline(&metrics_yaml(), &run, &out, &[("noise_sigmas", sigmas)]).unwrap_or_else(|e| panic!("{e}"));
+        let s = read_json(&out.join("summary.json"));
+        assert_eq!(s["steady_window_s"], serde_json::json!([0.5, 6.0]), "noise_sigmas {sigmas}");
+        assert_eq!(num(&s["steady_state"]["at_window"], "max_class_imbalance"), 0.0);
+        assert_eq!(s["steady_state"]["mser5_start_s"]["hold-up mass"], 0.5);
+    }
 }
 
 /// Residence times with known moments: one class discharged after 1.05 + 0.1 (j mod 5) s, one

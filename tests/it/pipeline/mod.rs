@@ -7,5 +7,6 @@ mod duckdb;
 mod elsewhere;
 mod fuzz;
 mod metrics;
+mod replicates;
 mod schema;
 mod smoke;

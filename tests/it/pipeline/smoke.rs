@@ -1,5 +1,5 @@
-//! metrics.yaml on a real run: the smoke scene (README's first command), simulated for its 3 s
-//! on one thread (about 40 s), then `screenflow pipeline pipelines/metrics.yaml --run`.
+//! metrics.yaml on a real run: the smoke scene (README's first command), simulated for its 5 s
+//! on one thread (about 80 s), then `screenflow pipeline pipelines/metrics.yaml --run`.
 //!
 //! What is checked against the raw events, not the pipeline's own tables: the window is steady
 //! by the documented criteria, the fed and discharged masses per class in the window, and
@@ -32,7 +32,7 @@ fn metrics_yaml_runs_on_a_smoke_run() {
     // The window: inside the run, at least 3 residence times, every test within its allowance.
     let w = &s["steady_window_s"];
     let (t0, t1) = (w[0].as_f64().unwrap(), w[1].as_f64().unwrap());
-    assert!(t0 > 0.0 && t1 == 3.0, "window [{t0}, {t1}]");
+    assert!(t0 > 0.0 && t1 == 5.0, "window [{t0}, {t1}]");
     let at = &s["steady_state"]["at_window"];
     let v = |k: &str| at[k].as_f64().unwrap_or_else(|| panic!("at_window.{k}: {}", at[k]));
     assert!(t1 - t0 >= 3.0 * v("mean_residence_s"));
