@@ -4,7 +4,8 @@
 //! knob its levels (each a list of overrides) with one reference level. Levels whose overrides
 //! are the same (every knob's reference is usually the base scene itself) share one run. Each
 //! run goes to `OUT/knob=K/level=L/` (the shared base to `OUT/knob=reference/level=reference/`)
-//! and is simulated, resumed or kept ([`super::execute`]). The report has one row per (knob,
+//! and is simulated, resumed or kept ([`super::execute`]): the base first, then by number of
+//! steps, fewest first. The report has one row per (knob,
 //! level): its cost (wall time, particle- and sphere-steps, simulated time), and for each metric
 //! its value, its standard error, its difference from the knob's reference level and that
 //! difference's standard error, sqrt(se^2 + se_ref^2) (the runs are independent); a point that
@@ -178,6 +179,7 @@ pub fn plan(file: &Path, out: &Path) -> Result<Ladder, Error> {
         return Err(fail("knobs", "expected at least one knob".into()));
     }
     let mut runs: Vec<RunSpec> = Vec::new();
+    let mut steps: Vec<u64> = Vec::new();
     let mut keys: Vec<Vec<String>> = Vec::new();
     let mut points = Vec::new();
     for (knob, k) in &spec.knobs {
@@ -220,6 +222,7 @@ pub fn plan(file: &Path, out: &Path) -> Result<Ladder, Error> {
                     crate::check::require_stable(&crate::check::report(&point)).map_err(|e| {
                         fail(&lpath, format!("this level's scene is refused by the time-step check ({e}); loosen `stability` in its overrides if that is the point"))
                     })?;
+                    steps.push(point.steps);
                     runs.push(RunSpec {
                         dir,
                         scene: scene.clone(),
@@ -249,17 +252,19 @@ pub fn plan(file: &Path, out: &Path) -> Result<Ladder, Error> {
             });
         }
     }
-    // the shared base run first: every knob's difference needs it
-    if let Some(base) = keys.iter().position(Vec::is_empty).filter(|&i| i > 0) {
-        let run = runs.remove(base);
-        runs.insert(0, run);
-        for p in &mut points {
-            p.run = match p.run {
-                r if r == base => 0,
-                r if r < base => r + 1,
-                r => r,
-            };
-        }
+    // the shared base run first (every knob's difference needs it), then the others by their
+    // number of steps, fewest first: the cheap points report while the dear ones still run
+    let base = keys.iter().position(Vec::is_empty);
+    let mut order: Vec<usize> = (0..runs.len()).collect();
+    order.sort_by_key(|&i| (Some(i) != base, steps[i], i));
+    let mut position = vec![0; runs.len()];
+    for (new, &old) in order.iter().enumerate() {
+        position[old] = new;
+    }
+    let mut runs: Vec<Option<RunSpec>> = runs.into_iter().map(Some).collect();
+    let runs: Vec<RunSpec> = order.iter().map(|&i| runs[i].take().expect("each run once")).collect();
+    for p in &mut points {
+        p.run = position[p.run];
     }
     Ok(Ladder { runs, points })
 }

@@ -1,0 +1,21 @@
+# The shape knob of error against run time on the study's screen: the open-area 7 x 7 scene at
+# 25 t/h with clumps of the three bundled templates (6, 8 and 8 spheres), against the same
+# templates cut to their 3 largest spheres and to 1 (spheres of the class size); 6 s simulated
+# with a checkpoint every 0.25 s, analysed by pipelines/metrics.yaml.
+#
+#   screenflow ladder studies/error-vs-runtime-clumps.yaml --out runs/error-vs-runtime-clumps
+#
+# About ten times the sphere ladder's cost per point (a clump run's sphere-steps): days on one
+# workstation core; resumable like every ladder. Results in docs/error-vs-runtime.md.
+description: particle shape, open-area 7 x 7 at 25 t/h with clumps
+scene: ../scenes/open-area-7x7-clumps.yaml
+set: [time.duration_s=6.0, outputs.checkpoint.interval_s=0.25]
+pipeline: ../pipelines/metrics.yaml
+knobs:
+  shape:
+    doc: clump templates cut to their N largest spheres (the bundled templates have 6 to 8)
+    reference: templates
+    levels:
+      templates: []
+      spheres_3: [fidelity.max_clump_spheres=3]
+      spheres_1: [fidelity.max_clump_spheres=1]
