@@ -312,19 +312,7 @@ fn analyse(spec: &RunSpec, run: &RunResult, a: &Analysis) -> Result<RunResult, E
             Err(why) => return Ok(failed(why)),
         }
     }
-    let summary_path = a.dir.join("summary.json");
-    let modified = |p: &Path| std::fs::metadata(p).ok()?.modified().ok();
-    if modified(&summary_path).zip(modified(&spec.dir.join("manifest.json"))).is_none_or(|(s, m)| s < m) {
-        match crate::pipeline::run(&spec.pipeline, &spec.dir, Some(&a.dir), &a.pipeline_sets, false) {
-            Ok(_) => {}
-            Err(Error::Run(message)) => {
-                return Ok(RunResult { status: "no_result".into(), error: Some(message), manifest, summary: None });
-            }
-            Err(other) => return Err(other),
-        }
-    }
-    let summary = std::fs::read_to_string(&summary_path).ok().and_then(|t| serde_json::from_str(&t).ok());
-    Ok(RunResult { status: "complete".into(), error: None, manifest, summary })
+    super::analyse(spec, &a.dir, &a.pipeline_sets, manifest)
 }
 
 /// The cost of a run up to simulated time `t`, from its diagnostics (sampled every

@@ -96,14 +96,22 @@ pub fn execute(spec: &RunSpec, options: &RunOptions) -> Result<RunResult, Error>
         }
         Err(other) => return Err(other),
     }
-    let summary_path = spec.dir.join("metrics").join("summary.json");
-    let fresh = |p: &Path| -> Option<bool> {
-        let s = std::fs::metadata(p).ok()?.modified().ok()?;
-        let m = std::fs::metadata(spec.dir.join("manifest.json")).ok()?.modified().ok()?;
-        Some(s >= m)
-    };
-    if fresh(&summary_path) != Some(true) {
-        match crate::pipeline::run(&spec.pipeline, &spec.dir, None, &spec.pipeline_sets, false) {
+    analyse(spec, &spec.dir.join("metrics"), &spec.pipeline_sets, manifest)
+}
+
+/// Runs the pipeline of a complete run into `out` with `sets` (again only when its summary is
+/// older than the run) and reads its summary; a pipeline that refuses (no steady window) is a
+/// `no_result` with its message.
+pub(crate) fn analyse(
+    spec: &RunSpec,
+    out: &Path,
+    sets: &[(String, String)],
+    manifest: Option<Manifest>,
+) -> Result<RunResult, Error> {
+    let summary_path = out.join("summary.json");
+    let modified = |p: &Path| std::fs::metadata(p).ok()?.modified().ok();
+    if modified(&summary_path).zip(modified(&spec.dir.join("manifest.json"))).is_none_or(|(s, m)| s < m) {
+        match crate::pipeline::run(&spec.pipeline, &spec.dir, Some(out), sets, false) {
             Ok(_) => {}
             Err(Error::Run(message)) => {
                 return Ok(RunResult { status: "no_result".into(), error: Some(message), manifest, summary: None });

@@ -311,12 +311,12 @@ mod tests {
                 }
             }
             let e = equation_1(&total).unwrap();
-            let se = super::super::jackknife_se(&batches, equation_1).unwrap();
+            let se = super::super::output_analysis::jackknife_se(&batches, equation_1).unwrap();
             covered += usize::from((e - 0.7).abs() <= t_975 * se);
             es.push(e);
             jk.push(se);
             rs.push(undersize_recovery(&total).unwrap());
-            rjk.push(super::super::jackknife_se(&batches, undersize_recovery).unwrap());
+            rjk.push(super::super::output_analysis::jackknife_se(&batches, undersize_recovery).unwrap());
             let per_batch: Vec<f64> = batches.iter().filter_map(equation_1).collect();
             old.push(super::super::batch_se(&per_batch).unwrap());
         }
@@ -415,7 +415,7 @@ mod tests {
                     values[i].push(value);
                     errors[i].push(se);
                 }
-                bare.push(super::super::jackknife_se(&batches, equation_1).unwrap());
+                bare.push(super::super::output_analysis::jackknife_se(&batches, equation_1).unwrap());
             }
             let spread = |v: &[f64]| super::super::mean_sd(v).1.unwrap();
             let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;

@@ -196,36 +196,6 @@ pub fn batch_se(values: &[f64]) -> Option<f64> {
     sd.map(|s| s / (n as f64).sqrt())
 }
 
-/// Delete-one-batch jackknife standard error of a ratio estimator θ(sums) computed from the
-/// window's summed quantities (Quenouille, Tukey; for batches of a stationary series, the
-/// batched jackknife): with S the sums over all B batches and θ_i = θ(S - s_i),
-/// se² = (B - 1) / B Σ (θ_i - mean θ_i)². A ratio such as Equation 1 is estimated from the
-/// window's sums, not as the mean of B noisy per-batch ratios; its error follows. None with
-/// fewer than 2 batches or when θ is undefined without some batch.
-pub fn jackknife_se<const N: usize>(batches: &[[f64; N]], theta: impl Fn(&[f64; N]) -> Option<f64>) -> Option<f64> {
-    let b = batches.len();
-    if b < 2 {
-        return None;
-    }
-    let mut total = [0.0; N];
-    for row in batches {
-        for (t, x) in total.iter_mut().zip(row) {
-            *t += x;
-        }
-    }
-    let mut leave_out = Vec::with_capacity(b);
-    for row in batches {
-        let mut rest = total;
-        for (r, x) in rest.iter_mut().zip(row) {
-            *r -= x;
-        }
-        leave_out.push(theta(&rest).filter(|v| v.is_finite())?);
-    }
-    let mean = leave_out.iter().sum::<f64>() / b as f64;
-    let var = leave_out.iter().map(|t| (t - mean).powi(2)).sum::<f64>() * (b as f64 - 1.0) / b as f64;
-    Some(var.sqrt())
-}
-
 /// Standard error of a total over the window from its batch values: sqrt(B) sd (the window's
 /// total is the sum of B batch totals; None with fewer than 2 batches).
 pub fn batch_sum_se(values: &[f64]) -> Option<f64> {

@@ -125,19 +125,13 @@ pub fn buffered_sum_variance<const K: usize>(u: &[f64], x: &[[f64; K]]) -> Optio
     Some(n as f64 * residual_variance + 2.0 * edge_variance)
 }
 
-/// Standard error of a ratio estimator θ(sums) of the window's summed quantities, by the
-/// delete-one-batch jackknife (Quenouille, Tukey) corrected for the hold-up: the pseudo-values
-/// p_i = B θ(S) - (B - 1) θ(S - s_i), whose mean is the jackknife's estimate, are the batch
-/// series of [`buffered_sum_variance`] (divided by B), with `holdup_change` giving each batch's
-/// K hold-up changes from its sums. Without a buffer (the hold-up explains nothing) it is the
-/// plain jackknife, se² = Σ (p_i - mean p)² / (B (B - 1)). Falls back to the plain jackknife when
-/// there are too few batches for the fit. None when θ is undefined for the window or without
-/// some batch.
-pub fn buffered_jackknife_se<const N: usize, const K: usize>(
-    batches: &[[f64; N]],
-    holdup_change: impl Fn(&[f64; N]) -> [f64; K],
-    theta: impl Fn(&[f64; N]) -> Option<f64>,
-) -> Option<f64> {
+/// The delete-one-batch jackknife's pseudo-values (Quenouille, Tukey) of a ratio estimator
+/// θ(sums) of the window's summed quantities, divided by B: p_i / B with p_i = B θ(S) - (B - 1)
+/// θ(S - s_i), S the sums over all B batches. Their sum is the jackknife's estimate; a ratio
+/// such as Equation 1 is estimated from the window's sums, not as the mean of B noisy per-batch
+/// ratios. None with fewer than 2 batches or when θ is undefined for the window or without some
+/// batch.
+fn pseudo_values<const N: usize>(batches: &[[f64; N]], theta: impl Fn(&[f64; N]) -> Option<f64>) -> Option<Vec<f64>> {
     let b = batches.len();
     if b < 2 {
         return None;
@@ -149,17 +143,42 @@ pub fn buffered_jackknife_se<const N: usize, const K: usize>(
         }
     }
     let whole = theta(&total).filter(|v| v.is_finite())?;
-    let mut pseudo = Vec::with_capacity(b);
-    for row in batches {
-        let rest: [f64; N] = std::array::from_fn(|k| total[k] - row[k]);
-        let left_out = theta(&rest).filter(|v| v.is_finite())?;
-        pseudo.push((b as f64 * whole - (b as f64 - 1.0) * left_out) / b as f64);
-    }
+    batches
+        .iter()
+        .map(|row| {
+            let rest: [f64; N] = std::array::from_fn(|k| total[k] - row[k]);
+            let left_out = theta(&rest).filter(|v| v.is_finite())?;
+            Some((b as f64 * whole - (b as f64 - 1.0) * left_out) / b as f64)
+        })
+        .collect()
+}
+
+/// The bare delete-one-batch jackknife standard error: se² = B Σ (u_i - mean u)² / (B - 1),
+/// u_i the pseudo-values over B (equal to (B - 1) / B Σ (θ_i - mean θ_i)²).
+pub fn jackknife_se<const N: usize>(batches: &[[f64; N]], theta: impl Fn(&[f64; N]) -> Option<f64>) -> Option<f64> {
+    pseudo_values(batches, theta).map(|u| plain_sum_variance(&u).sqrt())
+}
+
+/// B var(u) with the n - 1 divisor: the variance of the sum of B independent batch values.
+fn plain_sum_variance(u: &[f64]) -> f64 {
+    let b = u.len() as f64;
+    let mean = u.iter().sum::<f64>() / b;
+    u.iter().map(|p| (p - mean).powi(2)).sum::<f64>() * b / (b - 1.0)
+}
+
+/// Standard error of a ratio estimator θ(sums) of the window's summed quantities, by the
+/// jackknife corrected for the hold-up: the pseudo-values over B are the batch series of
+/// [`buffered_sum_variance`], with `holdup_change` giving each batch's K hold-up changes from its
+/// sums. Without a buffer (the hold-up explains nothing) it is the bare jackknife, which it falls
+/// back to when there are too few batches for the fit. None as [`pseudo_values`].
+pub fn buffered_jackknife_se<const N: usize, const K: usize>(
+    batches: &[[f64; N]],
+    holdup_change: impl Fn(&[f64; N]) -> [f64; K],
+    theta: impl Fn(&[f64; N]) -> Option<f64>,
+) -> Option<f64> {
+    let pseudo = pseudo_values(batches, theta)?;
     let x: Vec<[f64; K]> = batches.iter().map(&holdup_change).collect();
-    let variance = buffered_sum_variance(&pseudo, &x).or_else(|| {
-        let mean = pseudo.iter().sum::<f64>() / b as f64;
-        Some(pseudo.iter().map(|p| (p - mean).powi(2)).sum::<f64>() * b as f64 / (b as f64 - 1.0))
-    })?;
+    let variance = buffered_sum_variance(&pseudo, &x).unwrap_or_else(|| plain_sum_variance(&pseudo));
     Some(variance.sqrt())
 }
 
