@@ -116,6 +116,10 @@ pub struct DeckReport {
     /// peak displacement), which the fates are judged against, mm.
     pub stroke_along_mm: f64,
     pub stroke_normal_mm: f64,
+    /// A strip with periodic sides (`fidelity.strip_pitches`): the pitches across, the full
+    /// deck's width (m) and the share of its feed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub strip: Option<crate::scene::model::Strip>,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -210,6 +214,7 @@ pub fn report(scene: &Scene) -> Report {
         stroke_along_mm: crate::sim::screen::deck_reach(d, scene.vibration.as_ref()).stroke_m.x * 1e3,
         stroke_normal_mm: crate::sim::screen::deck_reach(d, scene.vibration.as_ref()).stroke_m.z * 1e3,
         open_area_percent: d.open_area_fraction() * 100.0,
+        strip: scene.fidelity.strip,
     });
     let vibration = scene.vibration.as_ref().map(|v| {
         let incline = scene.deck.as_ref().map_or(0.0, |d| d.incline_rad);
@@ -458,6 +463,16 @@ pub fn render_text(r: &Report) -> String {
     );
     if let Some(d) = &r.deck {
         let _ = writeln!(s, "\ndeck: {:.3} x {:.3} m, {} panels", d.length_m, d.width_m, d.panels);
+        if let Some(k) = &d.strip {
+            let _ = writeln!(
+                s,
+                "  a strip of {} pitches across with periodic sides, no side walls: {:.1} % of the {:.3} m deck's \
+                 width and feed",
+                k.pitches,
+                100.0 * k.feed_share,
+                k.full_width_m
+            );
+        }
         let _ = writeln!(s, "  apertures: {} (smallest opening {:.2} mm)", d.aperture_count, d.smallest_opening_mm);
         let _ = writeln!(s, "  open area: {:.2} %", d.open_area_percent);
         let profile = if d.thickness_mm == 0.0 {

@@ -103,6 +103,8 @@ pub struct Plate {
     panel_first_hole: Vec<u64>,
     /// The most any opening widens at the bottom face, m (0 without taper).
     max_bottom_widening_m: f64,
+    /// No side walls, and the plate repeats across with period `width_m` (a strip).
+    periodic_across: bool,
 }
 
 impl Plate {
@@ -130,7 +132,15 @@ impl Plate {
                 .iter()
                 .map(|p| p.bottom_widening_m(deck.thickness_m))
                 .fold(0.0, f64::max),
+            periodic_across: deck.periodic_across,
         }
+    }
+
+    /// How far to move a centre across so that it lies over the strip [0, width) the plate's
+    /// features are found in (0 without periodic sides: the plate is where it is).
+    #[inline]
+    fn periodic_shift(&self, y: f64) -> f64 {
+        if self.periodic_across { (y / self.width_m).floor() * self.width_m } else { 0.0 }
     }
 
     /// Calls `f` for every aperture whose rectangle meets [x_lo, x_hi] x [y_lo, y_hi].
@@ -238,9 +248,11 @@ impl Plate {
     /// asks this first and skips the contact search.
     #[inline]
     pub fn clear_of(&self, c: DVec3, r: f64) -> bool {
+        let c = c - DVec3::Y * self.periodic_shift(c.y);
         let t = self.thickness_m;
         let near_plate = c.z < r && c.z > -t - r;
-        let side_span = c.x >= 0.0 && c.x <= self.length_m && c.z > -t && c.z < self.side_wall_height_m;
+        let side_span =
+            !self.periodic_across && c.x >= 0.0 && c.x <= self.length_m && c.z > -t && c.z < self.side_wall_height_m;
         let low_y = c.y >= 0.0 && c.y < r;
         let high_y = c.y <= self.width_m && self.width_m - c.y < r;
         let back =
@@ -248,8 +260,23 @@ impl Plate {
         !near_plate && !(side_span && (low_y || high_y)) && !back
     }
 
-    /// Appends the contacts of the sphere (`c`, `r`) to `out`, in increasing feature key.
+    /// Appends the contacts of the sphere (`c`, `r`) to `out`, in increasing feature key. Across
+    /// a periodic strip, the contacts of the centre's image over the strip, moved back to it: a
+    /// feature keeps its key on either side of the period's boundary.
     pub fn contacts(&self, c: DVec3, r: f64, out: &mut Vec<PlateContact>) {
+        let shift = self.periodic_shift(c.y);
+        let start = out.len();
+        self.contacts_over_strip(c - DVec3::Y * shift, r, out);
+        if shift != 0.0 {
+            for k in &mut out[start..] {
+                k.point.y += shift;
+            }
+        }
+    }
+
+    /// [`Plate::contacts`] of a centre over the plate's outline across (any centre, without
+    /// periodic sides).
+    fn contacts_over_strip(&self, c: DVec3, r: f64, out: &mut Vec<PlateContact>) {
         let start = out.len();
         let t = self.thickness_m;
         // Quick reject: the sphere is far from the plate and from the walls.
@@ -369,7 +396,7 @@ impl Plate {
     fn wall_contacts(&self, c: DVec3, r: f64, out: &mut Vec<PlateContact>) {
         let t = self.thickness_m;
         let along = c.x >= 0.0 && c.x <= self.length_m;
-        let side_span = c.z > -t && c.z < self.side_wall_height_m;
+        let side_span = !self.periodic_across && c.z > -t && c.z < self.side_wall_height_m;
         if along && side_span {
             if c.y >= 0.0 && c.y < r {
                 out.push(PlateContact {
@@ -426,8 +453,53 @@ mod tests {
             panels: vec![lattice.clone(), lattice],
             side_wall_height_m: 0.1,
             back_wall_height_m: 0.1,
+            periodic_across: false,
         };
         Plate::new(&deck)
+    }
+
+    /// [`plate`] as a strip of its 5 pitches across with periodic sides (30 mm pitch, 150 mm).
+    fn periodic_plate() -> Plate {
+        Plate { periodic_across: true, side_wall_height_m: 0.0, ..plate() }
+    }
+
+    /// Across periodic sides the plate repeats: a sphere and its image one period away touch
+    /// the same features (same keys, same overlaps and normals, points one period apart); a
+    /// sphere over the period's boundary rests on the top face there, with no side wall, and a
+    /// sphere in the last hole seen through the boundary meets that hole's wall.
+    #[test]
+    fn a_periodic_strip_repeats_across() {
+        let (p, w) = (periodic_plate(), 0.150);
+        let probes = [
+            DVec3::new(0.040, 0.0005, 0.003), // on the top face over the boundary (land 10 mm wide)
+            DVec3::new(0.040, 0.1498, 0.003), // the same from the other side
+            DVec3::new(0.045, 0.137, -0.004), // in hole (1, 4), beside its wall at y = 140 mm
+            DVec3::new(0.0025, 0.149, 0.002), // in the corner of the back wall and the top face
+        ];
+        for c in probes {
+            let here = contacts(&p, c, 0.004);
+            assert!(!here.is_empty(), "{c}");
+            assert!(here.iter().all(|k| !matches!(k.feature >> 56, kind::SIDE_WALL_LOW_Y | kind::SIDE_WALL_HIGH_Y)));
+            for images in [-2.0, -1.0, 1.0, 3.0] {
+                let shifted = c + DVec3::Y * (images * w);
+                let there = contacts(&p, shifted, 0.004);
+                assert_eq!(here.len(), there.len(), "{c} and {shifted}");
+                for (a, b) in here.iter().zip(&there) {
+                    assert_eq!(a.feature, b.feature);
+                    assert!((a.overlap - b.overlap).abs() < 1e-12 && (a.normal - b.normal).length() < 1e-12);
+                    assert!((b.point - a.point - DVec3::Y * (images * w)).length() < 1e-12);
+                }
+            }
+        }
+        // the wall of hole (1, 4) reached from y = 137 mm: its opening spans [130, 140] mm
+        let wall = contacts(&p, DVec3::new(0.045, 0.137 - w, -0.004), 0.004);
+        let wall = wall.iter().find(|k| k.feature >> 56 == kind::HOLE_WALL).expect("the hole's wall");
+        assert!((wall.overlap - 0.001).abs() < 1e-12 && (wall.point.y - (0.140 - w)).abs() < 1e-12);
+        // the walled plate has side walls at both probes over the boundary
+        let walled = contacts(&plate(), DVec3::new(0.040, 0.0005, 0.003), 0.004);
+        assert!(walled.iter().any(|k| k.feature >> 56 == kind::SIDE_WALL_LOW_Y));
+        assert!(periodic_plate().clear_of(DVec3::new(0.040, 0.0005, 0.02), 0.004));
+        assert!(!plate().clear_of(DVec3::new(0.040, 0.0005, 0.02), 0.004));
     }
 
     fn contacts(p: &Plate, c: DVec3, r: f64) -> Vec<PlateContact> {

@@ -5,6 +5,7 @@ pub mod overrides;
 pub mod particles_file;
 pub mod raw;
 pub mod resolve;
+pub mod strip;
 
 use std::path::Path;
 

@@ -90,8 +90,13 @@ pub struct Deck {
     pub thickness_m: f64,
     /// Lattice of every panel, `along * panels_across + across`.
     pub panels: Vec<ApertureLattice>,
+    /// 0 when the sides are periodic.
     pub side_wall_height_m: f64,
     pub back_wall_height_m: f64,
+    /// A strip with periodic sides (`fidelity.strip_pitches`): no side walls, and across the
+    /// flow the deck repeats with its width as period.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub periodic_across: bool,
 }
 
 impl Deck {
@@ -298,11 +303,30 @@ pub struct Fidelity {
     /// Clump templates cut to their N largest spheres (already in the feed's clumps).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_clump_spheres: Option<u32>,
+    /// The deck cut to a strip of this many pitches across, periodic sides (already in `deck`,
+    /// `periodic` and `feed`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub strip: Option<Strip>,
+}
+
+/// What the width knob did to the scene.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Strip {
+    pub pitches: u32,
+    /// The strip's width (the periodic interval in y), m.
+    pub width_m: f64,
+    /// The full deck's width, m.
+    pub full_width_m: f64,
+    /// The feed rate's factor, width over full width.
+    pub feed_share: f64,
 }
 
 impl Fidelity {
     pub fn is_none(&self) -> bool {
-        self.youngs_modulus_scale == 1.0 && self.dt_rayleigh_fraction.is_none() && self.max_clump_spheres.is_none()
+        self.youngs_modulus_scale == 1.0
+            && self.dt_rayleigh_fraction.is_none()
+            && self.max_clump_spheres.is_none()
+            && self.strip.is_none()
     }
 }
 

@@ -90,6 +90,12 @@ pub struct RawFidelity {
     /// sphere-steps per particle, a rounder rock). Absent: the templates as given.
     #[serde(default)]
     pub max_clump_spheres: Option<u32>,
+    /// The width knob: simulate a strip of this many aperture pitches across the flow instead of
+    /// the full deck, with periodic sides (no side walls), the feed box spanning the strip and
+    /// the feed rate scaled by the strip's share of the deck width. Every panel of a row along
+    /// the flow must have the same openings across it. Absent: the full deck with its side walls.
+    #[serde(default)]
+    pub strip_pitches: Option<u32>,
 }
 
 #[derive(Debug, Clone, Deserialize, JsonSchema)]

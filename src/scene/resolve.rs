@@ -12,8 +12,8 @@ use crate::clump::{MassProperties, Template, mass_properties, sieve_size};
 use crate::deck::{ApertureLattice, LatticeProblem};
 use crate::error::InputError;
 use crate::scene::model::*;
-use crate::scene::particles_file;
 use crate::scene::raw::*;
+use crate::scene::{particles_file, strip};
 use crate::yaml::LocationIndex;
 use dem::contact::{Interaction as DemInteraction, Material as DemMaterial, PairCoeffs};
 
@@ -265,16 +265,49 @@ pub fn resolve(raw: &RawScene, file: &Path, index: &LocationIndex) -> Result<Sce
         });
     }
 
-    let deck = raw.deck.as_ref().map(|d| resolve_deck(&mut c, d, &names));
+    let mut deck = raw.deck.as_ref().map(|d| resolve_deck(&mut c, d, &names));
     let vibration = raw.vibration.as_ref().map(|v| resolve_vibration(&mut c, v, deck.as_ref()));
     if vibration.is_some() && deck.is_none() {
         c.fail_here("vibration", "a vibration needs a deck to move: add a `deck` section");
     }
     let cap = max_clump_spheres.filter(|n| *n >= 1).map(|n| n as usize);
-    let feed = raw.feed.as_ref().map(|f| resolve_feed(&mut c, f, &names, &materials, deck.as_ref(), duration_s, cap));
+    let mut feed =
+        raw.feed.as_ref().map(|f| resolve_feed(&mut c, f, &names, &materials, deck.as_ref(), duration_s, cap));
     if feed.is_some() && deck.is_none() {
         c.fail_here("feed", "a feeder is placed above a deck: add a `deck` section");
     }
+    // the width knob, once the feed is checked against the full deck
+    let strip = raw.fidelity.as_ref().and_then(|f| f.strip_pitches).and_then(|k| {
+        let path = "fidelity.strip_pitches";
+        let why = if k == 0 {
+            Some("at least 1 aperture pitch across")
+        } else if deck.is_none() {
+            Some("a strip is cut from a deck: add a `deck` section")
+        } else if raw.particles.is_some() {
+            Some("a charge from a particle file is laid out on the full deck: a strip takes a `feed` only")
+        } else if raw.periodic.as_ref().is_some_and(|p| p.y_m.is_some()) {
+            Some("a strip makes the sides periodic itself: remove `periodic.y_m`")
+        } else {
+            None
+        };
+        if let Some(why) = why {
+            c.fail(path, k, why);
+            return None;
+        }
+        match strip::strip_deck(deck.as_ref()?, k) {
+            Ok((cut, s)) => {
+                deck = Some(cut);
+                if let Some(f) = &mut feed {
+                    strip::strip_feed(f, &s);
+                }
+                Some(s)
+            }
+            Err(why) => {
+                c.fail(path, k, why);
+                None
+            }
+        }
+    });
 
     let walls: Vec<Wall> = raw
         .walls
@@ -284,7 +317,7 @@ pub fn resolve(raw: &RawScene, file: &Path, index: &LocationIndex) -> Result<Sce
         .map(|(i, w)| resolve_wall(&mut c, &format!("walls[{i}]"), w, &names))
         .collect();
 
-    let periodic = match &raw.periodic {
+    let mut periodic = match &raw.periodic {
         None => Periodic::default(),
         Some(p) => {
             if p.x_m.is_none() && p.y_m.is_none() {
@@ -296,6 +329,9 @@ pub fn resolve(raw: &RawScene, file: &Path, index: &LocationIndex) -> Result<Sce
             }
         }
     };
+    if let Some(s) = &strip {
+        periodic.y_m = Some([0.0, s.width_m]);
+    }
 
     let particles = raw.particles.as_ref().and_then(|p| {
         let material = c.material("particles.material", &p.material, &names);
@@ -387,18 +423,22 @@ pub fn resolve(raw: &RawScene, file: &Path, index: &LocationIndex) -> Result<Sce
     for (axis, interval) in [("x_m", periodic.x_m), ("y_m", periodic.y_m)] {
         // (an inverted interval is already refused above)
         if let Some([low, high]) = interval.filter(|[low, high]| low < high && high - low < 2.0 * reach_m) {
-            c.fail_here(
-                &format!("periodic.{axis}"),
-                format!(
-                    "the periodic interval is {:.1} mm long: at least {:.1} mm expected, twice the reach of \
-                     two of the largest particles ({:.1} mm: their radius or bounding radius {:.1} mm, twice, \
-                     plus 1 mm, the largest skin), so that no pair meets through two images",
-                    (high - low) * 1e3,
-                    2.0 * reach_m * 1e3,
-                    reach_m * 1e3,
-                    largest_radius_m * 1e3
-                ),
+            let why = format!(
+                "the periodic interval is {:.1} mm long: at least {:.1} mm expected, twice the reach of two of \
+                 the largest particles ({:.1} mm: their radius or bounding radius {:.1} mm, twice, plus 1 mm, \
+                 the largest skin), so that no pair meets through two images",
+                (high - low) * 1e3,
+                2.0 * reach_m * 1e3,
+                reach_m * 1e3,
+                largest_radius_m * 1e3
             );
+            match &strip {
+                Some(s) if axis == "y_m" => {
+                    let fewest = (2.0 * reach_m * f64::from(s.pitches) / s.width_m).ceil();
+                    c.fail_here("fidelity.strip_pitches", format!("{why}: at least {fewest} pitches"));
+                }
+                _ => c.fail_here(&format!("periodic.{axis}"), why),
+            }
         }
     }
 
@@ -429,7 +469,7 @@ pub fn resolve(raw: &RawScene, file: &Path, index: &LocationIndex) -> Result<Sce
         particles,
         stability,
         outputs,
-        fidelity: Fidelity { youngs_modulus_scale, dt_rayleigh_fraction, max_clump_spheres },
+        fidelity: Fidelity { youngs_modulus_scale, dt_rayleigh_fraction, max_clump_spheres, strip },
         overrides: Vec::new(),
     })
 }
@@ -495,6 +535,7 @@ fn resolve_deck(c: &mut Checker, d: &RawDeck, names: &[String]) -> Deck {
         panels,
         side_wall_height_m: side,
         back_wall_height_m: back,
+        periodic_across: false,
     }
 }
 

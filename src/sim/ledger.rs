@@ -48,6 +48,8 @@ pub struct DeckReach {
     pub thickness_m: f64,
     /// Peak displacement of the plate along each deck axis, m (>= 0).
     pub stroke_m: DVec3,
+    /// A strip with periodic sides: no side walls to go over, and every y is over the plate.
+    pub periodic_across: bool,
 }
 
 /// What the ledger knows of a particle beyond its physics.
@@ -89,8 +91,7 @@ impl DeckReach {
             | (d.z < -self.thickness_m - s.z - r_min)
             | (d.x > l + s.x + r_min)
             | (d.x < -s.x - r_min)
-            | (d.y < -s.y - r_min)
-            | (d.y > w + s.y + r_min)
+            | (!self.periodic_across & ((d.y < -s.y - r_min) | (d.y > w + s.y + r_min)))
             | (d.z > DOMAIN_HEIGHT_M)
     }
 
@@ -102,7 +103,9 @@ impl DeckReach {
         // centre cannot get under the plate from outside its outline without overlapping it by
         // three quarters of its radius, and one step does not carry it across that band.
         let in_plate = p.z < 0.0 && p.z >= -self.thickness_m - THROUGH_BAND * r;
-        if !*through && in_plate && p.x >= 0.0 && p.x <= l && p.y >= 0.0 && p.y <= w {
+        let across = self.periodic_across || (p.y >= 0.0 && p.y <= w);
+        let over_wall = !self.periodic_across && (d.y < -s.y - r || d.y > w + s.y + r);
+        if !*through && in_plate && p.x >= 0.0 && p.x <= l && across {
             *through = true;
         }
         let clear_below = d.z < -self.thickness_m - s.z - r;
@@ -113,7 +116,7 @@ impl DeckReach {
             Some((EventKind::Discharge, None))
         } else if clear_below {
             Some((EventKind::Lost, Some(LostReason::BelowDeck)))
-        } else if d.x < -s.x - r || d.y < -s.y - r || d.y > w + s.y + r {
+        } else if d.x < -s.x - r || over_wall {
             Some((EventKind::Lost, Some(LostReason::OverWall)))
         } else if d.z > DOMAIN_HEIGHT_M {
             return Verdict::Escaped;
@@ -364,7 +367,37 @@ mod tests {
             width_m: 0.3,
             thickness_m,
             stroke_m: DVec3::new(0.004 * b.cos().abs(), 0.0, 0.004 * b.sin()),
+            periodic_across: false,
         }
+    }
+
+    /// On a strip with periodic sides nothing goes over a side wall: a centre beyond either
+    /// side is over the plate's image there (the world wraps it back at its next neighbour
+    /// build); it comes through the plate and passes there, or rests on it; the back wall and
+    /// the underside still judge as on the walled deck.
+    #[test]
+    fn across_periodic_sides_every_y_is_over_the_plate() {
+        let k = DeckReach { periodic_across: true, width_m: 0.0643, ..reach(0.010) };
+        let r = 1.4e-3;
+        for y in [-0.02, -r - 1e-6, 0.0643 + r + 1e-6, 0.09] {
+            let mut through = false;
+            let above = DVec3::new(0.3, y, 0.05);
+            assert_eq!(k.judge(above, above, r, &mut through), Verdict::OnDeck, "y = {y}");
+            assert!(!k.may_change(above, above, r), "y = {y}");
+            let in_hole = DVec3::new(0.3, y, -0.004);
+            assert_eq!(k.judge(in_hole, in_hole, r, &mut through), Verdict::OnDeck);
+            assert!(through, "y = {y}");
+            let below = DVec3::new(0.3, y, -0.010 - k.stroke_m.z - r - 1e-6);
+            assert_eq!(k.judge(below, below, r, &mut through), Verdict::Fate(EventKind::Pass, None));
+        }
+        let walled = reach(0.010);
+        let beside = DVec3::new(0.3, -r - 1e-6, 0.05);
+        assert_eq!(
+            walled.judge(beside, beside, r, &mut false),
+            Verdict::Fate(EventKind::Lost, Some(LostReason::OverWall))
+        );
+        let behind = DVec3::new(-k.stroke_m.x - r - 1e-6, 0.01, 0.05);
+        assert_eq!(k.judge(behind, behind, r, &mut false), Verdict::Fate(EventKind::Lost, Some(LostReason::OverWall)));
     }
 
     /// A 2.8 mm sphere resting on the land at the bottom of the stroke (its centre r less a

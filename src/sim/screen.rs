@@ -145,6 +145,8 @@ pub struct Screen {
     /// Per class, its clump templates (empty for spheres).
     clumps: Vec<Vec<ClassClump>>,
     class_sizes_mm: Vec<f64>,
+    /// Across a strip with periodic sides: its width, the period in y.
+    period_y_m: Option<f64>,
 }
 
 /// Where the plate of `deck` can be under `vibration`, for the ledger's judgement.
@@ -153,7 +155,13 @@ pub fn deck_reach(deck: &Deck, vibration: Option<&Vibration>) -> DeckReach {
     // the deck moves by A d sin(w t + phase) about its mean position: at most A |d_k| per axis
     let stroke_m =
         vibration.map_or(DVec3::ZERO, |v| frame.to_deck(DVec3::from(v.direction_world)).abs() * v.amplitude_m);
-    DeckReach { length_m: deck.length_m(), width_m: deck.width_m(), thickness_m: deck.thickness_m, stroke_m }
+    DeckReach {
+        length_m: deck.length_m(),
+        width_m: deck.width_m(),
+        thickness_m: deck.thickness_m,
+        stroke_m,
+        periodic_across: deck.periodic_across,
+    }
 }
 
 impl Screen {
@@ -190,6 +198,7 @@ impl Screen {
             escaped: None,
             clumps: classes.iter().map(|c| c.clumps.clone()).collect(),
             class_sizes_mm: classes.iter().map(|c| c.size_m * 1e3).collect(),
+            period_y_m: deck.periodic_across.then(|| deck.width_m()),
         }
     }
 
@@ -237,6 +246,13 @@ impl Screen {
         let (frame, cells, cell_m, pending, g) =
             (&self.frame, &self.box_cells, self.box_cell_m, &self.pending_add, self.gravity_deck);
         let sphere_r_max = self.sphere_r_max_m;
+        // across periodic sides a particle near one side may overlap one near the other: the
+        // candidate is tested at its images one period away too (new and pending particles sit
+        // a radius inside the box, which spans the period: they cannot meet through it)
+        let images: &[f64] = match self.period_y_m {
+            Some(w) => &[0.0, -w, w],
+            None => &[0.0],
+        };
         let particles = world.particles();
         let (positions, radii) = (particles.positions(), particles.radii());
         let overlaps = |p: DVec3, r: f64, q: DVec3, rq: f64| (p - q).length_squared() < (r + rq) * (r + rq);
@@ -255,8 +271,10 @@ impl Screen {
                         .any(|(p, r)| shape_spheres(clumps, frame, n, at).any(|(q, rq)| overlaps(p, r, q, rq)))
             };
             shape_spheres(clumps, frame, c, c.position_m).any(|(p, r)| {
-                near_cells(cells, cell_m, p, r + sphere_r_max + INDEX_MOVE_M)
-                    .any(|&i| overlaps(p, r, frame.to_deck(positions[i]), radii[i]))
+                images.iter().map(|&shift| p + DVec3::Y * shift).any(|p| {
+                    near_cells(cells, cell_m, p, r + sphere_r_max + INDEX_MOVE_M)
+                        .any(|&i| overlaps(p, r, frame.to_deck(positions[i]), radii[i]))
+                })
             }) || pending.iter().any(|(n, t0)| touches(free_flight(n, t - t0, g).0, n))
                 || new.iter().any(|n| touches(n.position_m, n))
         });

@@ -29,6 +29,7 @@ fn profiled_deck(panels: u32, thickness_m: f64, taper_deg: f64) -> Deck {
         panels: vec![lattice; (panels * panels) as usize],
         side_wall_height_m: 0.1,
         back_wall_height_m: 0.1,
+        periodic_across: false,
     }
 }
 

@@ -25,6 +25,7 @@ fn deck(incline_deg: f64) -> Deck {
         panels: vec![lattice; 6],
         side_wall_height_m: 0.2,
         back_wall_height_m: 0.2,
+        periodic_across: false,
     }
 }
 
