@@ -34,6 +34,14 @@ knobs:
       sheet: [deck.thickness_mm=0]
       plate_3mm: [deck.thickness_mm=3]
       taper_5deg: [deck.apertures.taper_deg=5]
+  width:
+    doc: a strip of k aperture pitches across (21.4 mm each) with periodic sides, fed in proportion, instead of the 300 mm deck with its side walls (14 pitches)
+    reference: study
+    levels:
+      study: []
+      strip_7: [fidelity.strip_pitches=7]
+      strip_5: [fidelity.strip_pitches=5]
+      strip_3: [fidelity.strip_pitches=3]
   window:
     doc: the reference run analysed as if it had stopped at 4 s and 6 s, and with the window starting at 3 s and 4 s (analysis-only levels, nothing to run)
     reference: full

@@ -4,8 +4,8 @@
 //! knob its levels (each a list of overrides) with one reference level. Levels whose overrides
 //! are the same (every knob's reference is usually the base scene itself) share one run. Each
 //! run goes to `OUT/knob=K/level=L/` (the shared base to `OUT/knob=reference/level=reference/`)
-//! and is simulated, resumed or kept ([`super::execute`]): the base first, then by number of
-//! steps, fewest first. The report has one row per (knob,
+//! and is simulated, resumed or kept ([`super::execute`]): the base first, then by the
+//! particle-steps `check` estimates, fewest first. The report has one row per (knob,
 //! level): its cost (wall time, particle- and sphere-steps, simulated time), and for each metric
 //! its value, its standard error, its difference from the knob's reference level and that
 //! difference's standard error, sqrt(se^2 + se_ref^2) (the runs are independent); a point that
@@ -179,7 +179,7 @@ pub fn plan(file: &Path, out: &Path) -> Result<Ladder, Error> {
         return Err(fail("knobs", "expected at least one knob".into()));
     }
     let mut runs: Vec<RunSpec> = Vec::new();
-    let mut steps: Vec<u64> = Vec::new();
+    let mut estimated_cost: Vec<f64> = Vec::new();
     let mut keys: Vec<Vec<String>> = Vec::new();
     let mut points = Vec::new();
     for (knob, k) in &spec.knobs {
@@ -219,10 +219,11 @@ pub fn plan(file: &Path, out: &Path) -> Result<Ladder, Error> {
                     all.extend(own);
                     // the point must be a valid, stable scene: refuse the ladder before any run
                     let (point, _) = crate::scene::load_with(&scene, &all)?;
-                    crate::check::require_stable(&crate::check::report(&point)).map_err(|e| {
+                    let check = crate::check::report(&point);
+                    crate::check::require_stable(&check).map_err(|e| {
                         fail(&lpath, format!("this level's scene is refused by the time-step check ({e}); loosen `stability` in its overrides if that is the point"))
                     })?;
-                    steps.push(point.steps);
+                    estimated_cost.push(check.estimated_particle_steps);
                     runs.push(RunSpec {
                         dir,
                         scene: scene.clone(),
@@ -253,10 +254,12 @@ pub fn plan(file: &Path, out: &Path) -> Result<Ladder, Error> {
         }
     }
     // the shared base run first (every knob's difference needs it), then the others by their
-    // number of steps, fewest first: the cheap points report while the dear ones still run
+    // estimated particle-steps, fewest first: the cheap points report while the dear ones run
     let base = keys.iter().position(Vec::is_empty);
     let mut order: Vec<usize> = (0..runs.len()).collect();
-    order.sort_by_key(|&i| (Some(i) != base, steps[i], i));
+    order.sort_by(|&i, &j| {
+        (Some(i) != base).cmp(&(Some(j) != base)).then(estimated_cost[i].total_cmp(&estimated_cost[j])).then(i.cmp(&j))
+    });
     let mut position = vec![0; runs.len()];
     for (new, &old) in order.iter().enumerate() {
         position[old] = new;

@@ -14,15 +14,20 @@ fn the_ladder_reports_error_against_run_time() {
     for f in ["report.parquet", "report.csv", "report.md", "figures/efficiency.png", "figures/d50_mm.png"] {
         assert!(out.join(f).exists(), "{f}");
     }
-    // one row per (knob, level): 3 + 2 + 2 + 3, the four reference rows and the two analysis-only
+    // one row per (knob, level): 3 + 2 + 2 + 2 + 3, the five reference rows and the two analysis-only
     // levels sharing one run
     let rows =
         duckdb_rows(&out, "SELECT knob, level, status, reference FROM 'RUN/report.parquet' ORDER BY knob, level");
-    assert_eq!(rows.len(), 10, "{rows:?}");
+    assert_eq!(rows.len(), 12, "{rows:?}");
     assert!(out.join("knob=reference/level=reference/manifest.json").exists());
     let unstable = duckdb_rows(&out, "SELECT status, cause FROM 'RUN/report.parquet' WHERE level = 'rayleigh_0.9'");
     assert!(unstable[0].starts_with("unstable") && unstable[0].contains("went unstable"), "{unstable:?}");
-    for (knob, level) in [("time_step", "rayleigh_0.15"), ("youngs_modulus", "scale_0.5"), ("deck_profile", "sheet")] {
+    for (knob, level) in [
+        ("time_step", "rayleigh_0.15"),
+        ("youngs_modulus", "scale_0.5"),
+        ("deck_profile", "sheet"),
+        ("width", "strip_3"),
+    ] {
         let dir = out.join(format!("knob={knob}/level={level}"));
         let summary: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(dir.join("metrics/summary.json")).unwrap()).unwrap();

@@ -1,4 +1,4 @@
-# The CI ladder: the smoke scene cut to 1 s (a dozen seconds a run), a fixed window, three knobs;
+# The CI ladder: the smoke scene cut to 1 s (a dozen seconds a run), a fixed window, five knobs;
 # one level of the time step is far past the stable limit, on purpose: it must stop unstable
 # and be a row of the report with its cause.
 description: error against run time on the smoke scene, for the tests
@@ -26,6 +26,12 @@ knobs:
     levels:
       scene: []
       sheet: [deck.thickness_mm=0]
+  width:
+    doc: a strip of 3 aperture pitches across with periodic sides instead of the 300 mm deck with its side walls
+    reference: scene
+    levels:
+      scene: []
+      strip_3: [fidelity.strip_pitches=3]
   window:
     doc: the reference run analysed as if it had stopped at 0.7 s, and with 0.2 s more warm-up discarded (analysis-only levels)
     reference: scene
