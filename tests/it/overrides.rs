@@ -212,3 +212,85 @@ fn the_shape_knob_keeps_the_largest_spheres() {
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     assert!(stderr(&out).contains("fidelity.max_clump_spheres"), "{}", stderr(&out));
 }
+
+/// The width knob: `fidelity.strip_pitches=3` on the smoke scene (2 x 2 panels of 150 mm, 7 x 7
+/// openings each: pitch 150 / 7 mm) changes the deck across, the periodic interval, the feed's
+/// rates and box across, and nothing else: one panel across, 3 pitches = 64.29 mm wide, the
+/// openings' first centre half a pitch in, no side walls; periodic y over [0, 64.29 mm]; every
+/// rate times 64.29 / 300. Too narrow a strip, a strip of a scene without a deck, and 0 are
+/// refused naming the key.
+#[test]
+fn the_width_knob_cuts_a_periodic_strip() {
+    assert_eq!(
+        changed(&["fidelity.strip_pitches=3"]),
+        set_of(&[
+            ".deck.panels_across",
+            ".deck.panel_width_m",
+            // 2 panels instead of 4: every key of the two left out differs
+            ".deck.panels[*].count_across",
+            ".deck.panels[*].shape",
+            ".deck.panels[*].opening_along_m",
+            ".deck.panels[*].opening_across_m",
+            ".deck.panels[*].count_along",
+            ".deck.panels[*].pitch_along_m",
+            ".deck.panels[*].pitch_across_m",
+            ".deck.panels[*].first_centre_along_m",
+            ".deck.panels[*].first_centre_across_m",
+            ".deck.panels[*].taper_rad",
+            ".deck.side_wall_height_m",
+            ".deck.periodic_across",
+            // the periodic and fidelity sections appear, with their other keys null
+            ".periodic.x_m",
+            ".periodic.y_m[*]",
+            ".fidelity.dt_rayleigh_fraction",
+            ".feed.mass_rate_kg_s",
+            ".feed.classes[*].particles_per_s",
+            ".feed.box_min_m[*]",
+            ".feed.box_max_m[*]",
+            ".fidelity.strip.pitches",
+            ".fidelity.strip.width_m",
+            ".fidelity.strip.full_width_m",
+            ".fidelity.strip.feed_share",
+            ".fidelity.youngs_modulus_scale",
+        ])
+    );
+    let path = repo().join("scenes/smoke.yaml");
+    let load = |sets: &[&str]| {
+        let parsed: Vec<_> = sets.iter().map(|s| overrides::parse(s).unwrap()).collect();
+        screenflow::scene::load_with(&path, &parsed).unwrap().0
+    };
+    let (full, strip) = (load(&[]), load(&["fidelity.strip_pitches=3"]));
+    let pitch = 0.150 / 7.0;
+    let (deck, full_deck) = (strip.deck.as_ref().unwrap(), full.deck.as_ref().unwrap());
+    assert_eq!((deck.panels_across, deck.panels.len(), deck.side_wall_height_m), (1, 2, 0.0));
+    assert!(deck.periodic_across && (deck.width_m() - 3.0 * pitch).abs() < 1e-15);
+    for (l, full_l) in deck.panels.iter().zip(&full_deck.panels) {
+        assert_eq!((l.count_across, l.count_along), (3, 7));
+        assert_eq!((l.pitch_across_m, l.first_centre_across_m), (full_l.pitch_across_m, full_l.first_centre_across_m));
+    }
+    assert_eq!(strip.periodic.y_m, Some([0.0, 3.0 * pitch]));
+    let (feed, full_feed) = (strip.feed.as_ref().unwrap(), full.feed.as_ref().unwrap());
+    let share = 3.0 * pitch / 0.300;
+    assert!((feed.mass_rate_kg_s - share * 2000.0 / 3600.0).abs() < 1e-15);
+    for (c, full_c) in feed.classes.iter().zip(&full_feed.classes) {
+        assert!((c.particles_per_s - share * full_c.particles_per_s).abs() < 1e-12 * full_c.particles_per_s);
+    }
+    assert_eq!((feed.box_min_m[1], feed.box_max_m[1]), (0.0, 3.0 * pitch));
+    assert_eq!((feed.box_min_m[0], feed.box_max_m[2]), (full_feed.box_min_m[0], full_feed.box_max_m[2]));
+    for (set, words) in [
+        ("fidelity.strip_pitches=2", "at least 3 pitches"),
+        ("fidelity.strip_pitches=0", "fidelity.strip_pitches = 0"),
+        ("periodic.y_m=[0, 0.1]", "remove `periodic.y_m`"),
+    ] {
+        let out = screenflow(&["check", "scenes/smoke.yaml", "--set", "fidelity.strip_pitches=3", "--set", set]);
+        assert_eq!(out.status.code(), Some(2), "{set}: {}", stderr(&out));
+        assert!(
+            stderr(&out).contains("fidelity.strip_pitches") && stderr(&out).contains(words),
+            "{set}: {}",
+            stderr(&out)
+        );
+    }
+    let out = screenflow(&["check", "scenes/bench-bed-small.yaml", "--set", "fidelity.strip_pitches=3"]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("fidelity.strip_pitches = 3: a strip is cut from a deck"), "{}", stderr(&out));
+}
