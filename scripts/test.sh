@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # The test command (README): puts the Python readers the interop tests use (DuckDB, pyarrow,
-# polars) into .venv, then runs every test. Extra arguments go to `cargo test`.
+# polars; OVITO, VTK and PyVista for the export) into .venv, then runs every test. Extra arguments
+# go to `cargo test`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-if ! .venv/bin/python -c 'import duckdb, pyarrow, polars' 2>/dev/null; then
+if ! .venv/bin/python -c 'import duckdb, pyarrow, polars, ovito, vtk, pyvista' 2>/dev/null; then
   python3 -m venv .venv
   .venv/bin/pip install --quiet --disable-pip-version-check -r tests/requirements.txt
 fi

@@ -11,6 +11,7 @@ pub mod cli;
 pub mod clump;
 pub mod deck;
 pub mod error;
+pub mod export;
 pub mod fault;
 pub mod feed;
 pub mod output;

@@ -3,6 +3,7 @@
 //! Exit codes (contract): 0 success, 1 run-time failure, 2 bad input.
 
 mod check;
+mod export;
 mod ladder;
 mod pipeline;
 pub mod schema;
@@ -93,6 +94,29 @@ pub enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Write a run's sampled states, and its deck, as files OVITO or ParaView open.
+    Export {
+        /// The run directory (manifest.json, states/).
+        run: PathBuf,
+        /// The viewer the files are for.
+        #[arg(long, value_enum)]
+        to: crate::export::Viewer,
+        /// First simulated time to export, s (default: the first sample).
+        #[arg(long)]
+        from_s: Option<f64>,
+        /// Last simulated time to export, s (default: the last sample).
+        #[arg(long)]
+        to_s: Option<f64>,
+        /// Every N-th sample of the range.
+        #[arg(long, default_value_t = 1)]
+        every: u64,
+        /// Output directory (default RUN_DIR/export/<viewer>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Print only errors.
+        #[arg(long, short)]
+        quiet: bool,
+    },
     /// Print a JSON Schema (scene) or a table schema (events, states, diagnostics).
     Schema { which: SchemaKind },
 }
@@ -127,6 +151,9 @@ pub fn run(args: impl IntoIterator<Item = OsString>) -> i32 {
             pipeline::run(&pipeline, &run, out.as_deref(), &set, explain, quiet)
         }
         Command::Ladder { file, out, threads, quiet } => ladder::run(&file, &out, threads, quiet),
+        Command::Export { run, to, from_s, to_s, every, out, quiet } => {
+            export::run(&run, &crate::export::ExportOptions { to, from_s, to_s, every, out }, quiet)
+        }
         Command::Schema { which } => schema::run(which),
     };
     match result {

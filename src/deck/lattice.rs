@@ -4,11 +4,11 @@
 //! its edge at the smaller y. Openings are axis-aligned rectangles of `opening_u x opening_v`
 //! centred at `first_u + i pitch_u, first_v + j pitch_v`.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::scene::raw::ApertureShape;
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ApertureLattice {
     pub shape: ApertureShape,
     /// Size of an opening along the flow, m.

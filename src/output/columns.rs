@@ -174,6 +174,18 @@ pub fn states() -> Vec<Column> {
         when(col("qy", Kind::F64, "1", "orientation quaternion, y"), "the scene has clumps"),
         when(col("qz", Kind::F64, "1", "orientation quaternion, z"), "the scene has clumps"),
         when(col("qw", Kind::F64, "1", "orientation quaternion, w (scalar part)"), "the scene has clumps"),
+        when(
+            Column {
+                nullable: true,
+                ..col(
+                    "template",
+                    Kind::U16,
+                    "",
+                    "index into the size class's clump templates (feed.classes[size_class].clumps in the manifest's scene: the spheres in the body frame); null for a sphere",
+                )
+            },
+            "the scene has clumps",
+        ),
     ]
 }
 
@@ -184,7 +196,7 @@ pub fn states_for(groups: &[StateColumn]) -> Vec<Column> {
         "vx_m_s" | "vy_m_s" | "vz_m_s" => groups.contains(&StateColumn::Velocity),
         "wx_rad_s" | "wy_rad_s" | "wz_rad_s" => groups.contains(&StateColumn::AngularVelocity),
         "size_class" | "radius_m" => groups.contains(&StateColumn::Size),
-        "qx" | "qy" | "qz" | "qw" => groups.contains(&StateColumn::Orientation),
+        "qx" | "qy" | "qz" | "qw" | "template" => groups.contains(&StateColumn::Orientation),
         _ => true,
     };
     all.into_iter().filter(wanted).collect()

@@ -123,6 +123,8 @@ pub struct StateRows {
     pub radius_m: Option<Vec<f64>>,
     /// x, y, z, w.
     pub orientation: Option<Vec<[f64; 4]>>,
+    /// A clump's template in its class (None: a sphere); with the orientation.
+    pub template: Option<Vec<Option<u16>>>,
 }
 
 impl Rows for StateRows {
@@ -153,6 +155,9 @@ impl Rows for StateRows {
         }
         if let Some(q) = &self.orientation {
             columns.extend((0..4).map(|k| f64s(q.iter().map(|x| x[k]))));
+        }
+        if let Some(t) = self.template {
+            columns.push(Arc::new(UInt16Array::from(t)));
         }
         RecordBatch::try_new(schema.clone(), columns).expect("state rows match the scene's states schema")
     }

@@ -5,7 +5,7 @@
 
 use std::path::PathBuf;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::deck::ApertureLattice;
 use crate::scene::raw::{NormalModel, ParticleShape, RollingModel, StateColumn, TangentialModel};
@@ -79,7 +79,8 @@ pub struct Interaction {
     pub damping_beta: f64,
 }
 
-#[derive(Debug, Clone, Serialize)]
+/// Read back from a run's manifest by `export` (the deck drawn with the particles).
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Deck {
     pub material: MaterialId,
     pub incline_rad: f64,
@@ -95,7 +96,7 @@ pub struct Deck {
     pub back_wall_height_m: f64,
     /// A strip with periodic sides (`fidelity.strip_pitches`): no side walls, and across the
     /// flow the deck repeats with its width as period.
-    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub periodic_across: bool,
 }
 

@@ -547,6 +547,8 @@ impl<'a> Runner<'a> {
             radius: f64,
             /// None for a sphere: it has no orientation (written as the identity).
             q: Option<dem::DQuat>,
+            /// A clump's spheres' radii, in its template's order.
+            radii: Vec<f64>,
         }
         let p = self.world.particles();
         let b = self.world.bodies();
@@ -560,6 +562,7 @@ impl<'a> Runner<'a> {
                 w: p.omegas()[i],
                 radius: p.radii()[i],
                 q,
+                radii: Vec::new(),
             });
         }
         for k in 0..b.len() {
@@ -576,6 +579,7 @@ impl<'a> Runner<'a> {
                 w: b.omegas()[k],
                 radius,
                 q: Some(b.orientations()[k]),
+                radii: b.members(k).iter().map(|&i| p.radii()[i as usize]).collect(),
             });
         }
         rows.sort_by_key(|r| r.id);
@@ -593,6 +597,16 @@ impl<'a> Runner<'a> {
         };
         let class_of = |id: u64| self.ledger.class_of(id);
         let want = |g: StateColumn| groups.contains(&g);
+        // a body is made from its template's spheres in their order, so its radii name the
+        // template among its class's (the templates of a class differ in their spheres)
+        let template_of = |r: &Row| -> Option<u16> {
+            if r.q.is_none() {
+                return None;
+            }
+            let classes = &self.scene.feed.as_ref()?.classes;
+            let clumps = &classes.get(class_of(r.id) as usize)?.clumps;
+            clumps.iter().position(|c| c.spheres_m.iter().map(|s| s[3]).eq(r.radii.iter().copied())).map(|t| t as u16)
+        };
         StateRows {
             time_s: vec![t; rows.len()],
             particle_id: rows.iter().map(|r| r.id).collect(),
@@ -607,6 +621,7 @@ impl<'a> Runner<'a> {
                     .map(|r| r.q.map_or(dem::DQuat::IDENTITY, |q| (to_deck * q).normalize()).to_array())
                     .collect()
             }),
+            template: want(StateColumn::Orientation).then(|| rows.iter().map(template_of).collect()),
         }
     }
 }

@@ -124,6 +124,7 @@ fn states_carry_only_the_columns_the_scene_asks_for() {
         size_class: Some(vec![0, 0]),
         radius_m: Some(vec![0.002, 0.002]),
         orientation: None,
+        template: None,
     };
     run.states.as_ref().unwrap().write(rows).unwrap();
     let outcome = RunOutcome {
