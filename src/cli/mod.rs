@@ -117,6 +117,38 @@ pub enum Command {
         #[arg(long, short)]
         quiet: bool,
     },
+    /// Draw the bed of a run with states as a PNG (spheres coloured by size class, the deck),
+    /// or a range of samples as a movie (ffmpeg).
+    #[command(group(clap::ArgGroup::new("what").required(true).args(["at_s", "movie"])))]
+    Render {
+        /// The run directory (manifest.json, states/).
+        run: PathBuf,
+        /// The sample nearest this simulated time, s.
+        #[arg(long)]
+        at_s: Option<f64>,
+        /// A movie of the samples from --from-s to --to-s (every --every-th) instead of a picture.
+        #[arg(long)]
+        movie: bool,
+        #[arg(long, requires = "movie")]
+        from_s: Option<f64>,
+        #[arg(long, requires = "movie")]
+        to_s: Option<f64>,
+        #[arg(long, default_value_t = 1, requires = "movie")]
+        every: u64,
+        /// Side (along the deck and up) or top (along and across).
+        #[arg(long, value_enum, default_value = "side")]
+        view: crate::export::render::View,
+        /// Width of the picture, pixels.
+        #[arg(long, default_value_t = 1600)]
+        width: u32,
+        /// The PNG (default RUN_DIR/render/t=T-VIEW.png), or the movie (.mp4 or .gif; required
+        /// with --movie).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Print only errors.
+        #[arg(long, short)]
+        quiet: bool,
+    },
     /// Print a JSON Schema (scene) or a table schema (events, states, diagnostics).
     Schema { which: SchemaKind },
 }
@@ -152,7 +184,12 @@ pub fn run(args: impl IntoIterator<Item = OsString>) -> i32 {
         }
         Command::Ladder { file, out, threads, quiet } => ladder::run(&file, &out, threads, quiet),
         Command::Export { run, to, from_s, to_s, every, out, quiet } => {
-            export::run(&run, &crate::export::ExportOptions { to, from_s, to_s, every, out }, quiet)
+            let range = crate::export::Range { from_s, to_s, every };
+            export::run(&run, &crate::export::ExportOptions { to, range, out }, quiet)
+        }
+        Command::Render { run, at_s, movie, from_s, to_s, every, view, width, out, quiet } => {
+            let range = crate::export::Range { from_s, to_s, every };
+            export::render(&run, at_s.filter(|_| !movie), &range, view, width, out.as_deref(), quiet)
         }
         Command::Schema { which } => schema::run(which),
     };
@@ -174,7 +211,8 @@ fn report(e: &Error) {
         }
         other => {
             for line in other.to_string().lines() {
-                eprintln!("error: {line}");
+                // a hint is the next step, not a second error
+                if line.starts_with("hint:") { eprintln!("{line}") } else { eprintln!("error: {line}") }
             }
         }
     }

@@ -9,7 +9,7 @@ use std::sync::OnceLock;
 use crate::clump_screen::duckdb_rows;
 use crate::common::{python, repo, scratch, screenflow, stderr};
 
-/// The smoke scene for 1 s with states every 0.25 s (velocity and size): four frames.
+/// The smoke scene for 2 s with states every 0.5 s (velocity and size): four frames.
 fn sphere_run() -> &'static PathBuf {
     static RUN: OnceLock<PathBuf> = OnceLock::new();
     RUN.get_or_init(|| {
@@ -21,9 +21,9 @@ fn sphere_run() -> &'static PathBuf {
             run.to_str().unwrap(),
             "--quiet",
             "--set",
-            "time.duration_s=1.0",
+            "time.duration_s=2.0",
             "--set",
-            "outputs.states={interval_s: 0.25, columns: [velocity, size]}",
+            "outputs.states={interval_s: 0.5, columns: [velocity, size]}",
         ]);
         assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
         run
@@ -99,10 +99,10 @@ fn ovito_reads_the_dump_as_the_states_say() {
     let dir = export(run, "ovito", &[]);
     let seen = read("ovito", &dir);
     let frames = seen["frames"].as_array().unwrap();
-    assert_eq!(frames.len(), 4, "samples at 0.25, 0.5, 0.75, 1.0 s");
+    assert_eq!(frames.len(), 4, "samples at 0.5, 1.0, 1.5, 2.0 s");
     assert_eq!(seen["deck_frames"], 4);
     for (n, frame) in frames.iter().enumerate() {
-        let t = 0.25 * (n + 1) as f64;
+        let t = 0.5 * (n + 1) as f64;
         assert!((frame["time_s"].as_f64().unwrap() - t).abs() < 1e-9, "{}", frame["time_s"]);
         assert_eq!(frame["timestep"].as_u64(), Some((t / 5e-6).round() as u64));
         let states = states_at(run, t);
@@ -124,7 +124,7 @@ fn ovito_reads_the_dump_as_the_states_say() {
     }
 }
 
-/// ParaView's collection: four time values (the samples' simulated times), each with the
+/// ParaView's collection, every second sample: two time values (their simulated times), each with the
 /// particles (one vertex each, radius, class, id and velocity arrays, the states' positions)
 /// and the deck, whose top face has one boundary loop per opening of the scene plus the outer
 /// one, the area of the deck less its openings, and lies where the vibration has moved it.
@@ -133,9 +133,9 @@ fn paraview_reads_the_collection_and_the_deck() {
     let run = sphere_run();
     let dir = export(run, "paraview", &["--every", "2"]);
     let seen = read("paraview", &dir);
-    // (a sample's time is its step times dt: 0.75 s is 0.7500000000000001)
+    // (a sample's time is its step times dt, 1.5 s to within 1e-16)
     let times = numbers(&seen["times"]);
-    assert!(times.len() == 2 && (times[0] - 0.25).abs() < 1e-12 && (times[1] - 0.75).abs() < 1e-12, "{times:?}");
+    assert!(times.len() == 2 && (times[0] - 0.5).abs() < 1e-12 && (times[1] - 1.5).abs() < 1e-12, "{times:?}");
     let manifest: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(run.join("manifest.json")).unwrap()).unwrap();
     let check = screenflow(&["check", "scenes/smoke.yaml", "--json"]);
@@ -148,7 +148,7 @@ fn paraview_reads_the_collection_and_the_deck() {
         (v["amplitude_m"].as_f64().unwrap(), v["frequency_hz"].as_f64().unwrap(), v["phase_rad"].as_f64().unwrap());
     let d = numbers(&v["direction_world"]);
     let incline = manifest["scene"]["deck"]["incline_rad"].as_f64().unwrap();
-    for (k, t) in [0.25, 0.75].into_iter().enumerate() {
+    for (k, t) in [0.5, 1.5].into_iter().enumerate() {
         let p = &seen["particles"][k];
         let states = states_at(run, t);
         assert_eq!(p["count"].as_u64(), Some(states.len() as u64));
@@ -264,4 +264,106 @@ fn a_run_without_states_says_how_to_ask_for_them() {
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     let message = stderr(&out);
     assert!(message.contains("no sampled states") && message.contains("outputs.states.interval_s"), "{message}");
+}
+
+/// render: the smoke run's bed at 2 s, side view. Every sphere of the sample lies in the picture
+/// where the projection puts it, on a drawn pixel; a sphere that no nearer sphere covers shows
+/// its own class's colour at its centre; the deck's plate is drawn at its displaced place along
+/// the deck's length; every class's colour is in the legend. A sample nobody took is refused.
+#[test]
+fn render_draws_the_bed_at_two_seconds() {
+    use screenflow::export::render::{DECK_COLOUR, Projection, View, class_colour};
+    let run = sphere_run();
+    let png = run.parent().unwrap().join("bed.png");
+    let out = screenflow(&["render", run.to_str().unwrap(), "--at-s", "2", "--out", png.to_str().unwrap(), "-q"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let image = image::open(&png).unwrap().to_rgb8();
+    let scene = screenflow::export::RunScene::read(run).unwrap();
+    let range = screenflow::export::Range { from_s: Some(1.99), to_s: Some(2.01), every: 1 };
+    let mut frame = None;
+    screenflow::export::for_each_frame(run, &scene, &range, |_, f| {
+        frame = Some(f.clone());
+        Ok(())
+    })
+    .unwrap();
+    let frame = frame.unwrap();
+    assert!(frame.id.len() > 1000, "{} particles at 2 s", frame.id.len());
+    let p = Projection::fit(&scene, &frame, View::Side, 1600);
+    assert_eq!(image.dimensions(), p.size);
+    // the deck's 300 mm and 30 mm margins fill the width
+    assert!((p.scale - 1600.0 / 0.36).abs() < 1e-9);
+    let colours: Vec<[u8; 3]> = (0..8)
+        .map(|k| {
+            let c = class_colour(k);
+            [c.0, c.1, c.2]
+        })
+        .collect();
+    let pixel = |(x, y): (i32, i32)| -> Option<[u8; 3]> {
+        (x >= 0 && y >= 0 && (x as u32) < p.size.0 && (y as u32) < p.size.1)
+            .then(|| image.get_pixel(x as u32, y as u32).0)
+    };
+    let (mut inside, mut uncovered) = (0, 0);
+    for i in 0..frame.id.len() {
+        let at = p.pixel(frame.position_m[i]);
+        let Some(c) = pixel(at) else { continue };
+        inside += 1;
+        assert_ne!(c, [255, 255, 255], "sphere {} at {at:?}: background", frame.id[i]);
+        // nearer spheres (smaller y) are drawn after it: one whose disc (with its anti-aliased
+        // rim) reaches its centre covers it
+        let covered = (0..frame.id.len()).any(|j| {
+            let q = p.pixel(frame.position_m[j]);
+            let r = (frame.radius_m[j] * p.scale).round().max(1.0);
+            frame.position_m[j][1] < frame.position_m[i][1]
+                && (f64::from(q.0 - at.0).powi(2) + f64::from(q.1 - at.1).powi(2)).sqrt() <= r + 2.0
+        });
+        if !covered {
+            uncovered += 1;
+            assert_eq!(
+                c, colours[frame.size_class[i] as usize],
+                "sphere {} (class {})",
+                frame.id[i], frame.size_class[i]
+            );
+        }
+    }
+    assert!(inside as f64 >= 0.99 * frame.id.len() as f64, "{inside} of {} spheres inside the picture", frame.id.len());
+    assert!(uncovered > 100, "{uncovered} spheres with their own colour on top");
+    // the plate: its section's middle row, from the feed end to the discharge end, moved by the
+    // deck's displacement; spheres in its openings cover a little of it
+    let d = scene.deck_displacement(frame.time_s);
+    let deck = [DECK_COLOUR.0, DECK_COLOUR.1, DECK_COLOUR.2];
+    let row: Vec<(i32, i32)> = (1..300).map(|k| p.pixel([k as f64 * 1e-3 + d.x, 0.0, -0.005 + d.z])).collect();
+    let plate = row.iter().filter(|&&at| pixel(at) == Some(deck)).count();
+    assert!(plate as f64 >= 0.8 * row.len() as f64, "{plate} of {} pixels of the plate's row", row.len());
+    // the legend shows every class
+    let present: std::collections::BTreeSet<[u8; 3]> = image.pixels().map(|px| px.0).collect();
+    for c in &colours {
+        assert!(present.contains(c), "class colour {c:?} missing");
+    }
+    let out = screenflow(&["render", run.to_str().unwrap(), "--at-s", "3.3"]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("no sampled state in the time range"), "{}", stderr(&out));
+}
+
+/// render --movie: the four samples as an MP4 (ffmpeg, installed by .ci/run) of four frames of
+/// the picture's size; without ffmpeg on PATH the command says how to get it (exit 2).
+#[test]
+fn render_makes_a_movie_with_ffmpeg() {
+    let run = sphere_run();
+    let movie = run.parent().unwrap().join("bed.mp4");
+    let out =
+        screenflow(&["render", run.to_str().unwrap(), "--movie", "--width", "640", "--out", movie.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let probe = std::process::Command::new("ffprobe")
+        .args(["-v", "error", "-count_frames", "-show_entries", "stream=nb_read_frames,width", "-of", "csv=p=0"])
+        .arg(&movie)
+        .output()
+        .expect("ffprobe runs (Debian's ffmpeg)");
+    assert_eq!(String::from_utf8_lossy(&probe.stdout).trim(), "640,4");
+    let without = std::process::Command::new(env!("CARGO_BIN_EXE_screenflow"))
+        .args(["render", run.to_str().unwrap(), "--movie", "--out", "/tmp/never.mp4"])
+        .env("PATH", "/nonexistent")
+        .output()
+        .unwrap();
+    assert_eq!(without.status.code(), Some(2));
+    assert!(stderr(&without).contains("hint: install it (Debian: `apt-get install ffmpeg`)"), "{}", stderr(&without));
 }
