@@ -127,6 +127,27 @@ pub struct StateRows {
     pub template: Option<Vec<Option<u16>>>,
 }
 
+impl StateRows {
+    /// The rows `i` for which `keep(i, positions)` holds.
+    pub fn keep(self, keep: impl Fn(usize, &[[f64; 3]]) -> bool) -> StateRows {
+        let mask: Vec<bool> = (0..self.time_s.len()).map(|i| keep(i, &self.position_m)).collect();
+        fn pick<T: Copy>(v: Vec<T>, mask: &[bool]) -> Vec<T> {
+            v.into_iter().zip(mask).filter(|(_, k)| **k).map(|(x, _)| x).collect()
+        }
+        StateRows {
+            time_s: pick(self.time_s, &mask),
+            particle_id: pick(self.particle_id, &mask),
+            position_m: pick(self.position_m, &mask),
+            velocity_m_s: self.velocity_m_s.map(|v| pick(v, &mask)),
+            angular_velocity_rad_s: self.angular_velocity_rad_s.map(|v| pick(v, &mask)),
+            size_class: self.size_class.map(|v| pick(v, &mask)),
+            radius_m: self.radius_m.map(|v| pick(v, &mask)),
+            orientation: self.orientation.map(|v| pick(v, &mask)),
+            template: self.template.map(|v| pick(v, &mask)),
+        }
+    }
+}
+
 impl Rows for StateRows {
     fn len(&self) -> usize {
         self.time_s.len()

@@ -357,6 +357,25 @@ pub struct CheckpointOutput {
 pub struct StatesOutput {
     pub interval_s: f64,
     pub columns: Vec<StateColumn>,
+    /// Samples at times in [from_s, to_s] only.
+    pub from_s: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub to_s: Option<f64>,
+    /// Per axis, [low, high] of the centres written, m (None: every centre).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub region_m: Option<[Option<[f64; 2]>; 3]>,
+}
+
+impl StatesOutput {
+    /// Whether a sample at `t` is written.
+    pub fn samples_at(&self, t: f64) -> bool {
+        t >= self.from_s && self.to_s.is_none_or(|end| t <= end)
+    }
+
+    /// Whether a particle centred at `x` (the states' frame) is written.
+    pub fn holds(&self, x: [f64; 3]) -> bool {
+        self.region_m.is_none_or(|r| (0..3).all(|k| r[k].is_none_or(|[lo, hi]| x[k] >= lo && x[k] <= hi)))
+    }
 }
 
 #[derive(Debug, Clone, Serialize)]

@@ -528,6 +528,30 @@ pub struct RawStatesOutput {
     /// Optional columns beyond `time_s, particle_id` and position; default: velocity too.
     #[serde(default)]
     pub columns: Option<Vec<StateColumn>>,
+    /// First simulated time sampled, s (default 0).
+    #[serde(default)]
+    pub from_s: Option<f64>,
+    /// Last simulated time sampled, s (default: the end).
+    #[serde(default)]
+    pub to_s: Option<f64>,
+    /// Only the particles whose centre is in this box (deck frame for a screen, world frame
+    /// otherwise; an axis left out is not bounded), e.g. the first panel: `{x_mm: [0, 150]}`.
+    #[serde(default)]
+    pub region: Option<RawRegion>,
+}
+
+#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawRegion {
+    /// [low, high], mm.
+    #[serde(default)]
+    pub x_mm: Option<[f64; 2]>,
+    /// [low, high], mm.
+    #[serde(default)]
+    pub y_mm: Option<[f64; 2]>,
+    /// [low, high], mm.
+    #[serde(default)]
+    pub z_mm: Option<[f64; 2]>,
 }
 
 /// Optional column groups of the states table.

@@ -976,7 +976,22 @@ fn resolve_outputs(c: &mut Checker, o: &RawOutputs, dt_s: f64, has_clumps: bool)
         }
         columns.sort();
         columns.dedup();
-        StatesOutput { interval_s, columns }
+        let from_s = s.from_s.map_or(0.0, |t| c.non_negative("outputs.states.from_s", t, "a time"));
+        let to_s = s.to_s.map(|t| c.non_negative("outputs.states.to_s", t, "a time"));
+        if let Some(end) = to_s.filter(|end| *end < from_s) {
+            c.fail("outputs.states.to_s", end, format!("expected a time at or after from_s = {from_s} s"));
+        }
+        let region_m = s.region.as_ref().map(|r| {
+            let axis = |c: &mut Checker, name: &str, v: Option<[f64; 2]>| {
+                v.map(|v| c.interval(&format!("outputs.states.region.{name}"), v, "mm").map(|x| x * MM))
+            };
+            let axes = [axis(c, "x_mm", r.x_mm), axis(c, "y_mm", r.y_mm), axis(c, "z_mm", r.z_mm)];
+            if axes.iter().all(Option::is_none) {
+                c.fail_here("outputs.states.region", "expected x_mm, y_mm and/or z_mm");
+            }
+            axes
+        });
+        StatesOutput { interval_s, columns, from_s, to_s, region_m }
     });
     let diagnostics = o
         .diagnostics

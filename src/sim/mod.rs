@@ -533,7 +533,11 @@ impl<'a> Runner<'a> {
 
     fn write_states(&self, run_dir: &RunDir, t: f64) -> Result<(), Error> {
         let (Some(w), Some(s)) = (&run_dir.states, &self.scene.outputs.states) else { return Ok(()) };
-        w.write(self.state_rows(t, &s.columns))
+        if !s.samples_at(t) {
+            return Ok(());
+        }
+        let rows = self.state_rows(t, &s.columns);
+        w.write(if s.region_m.is_some() { rows.keep(|i, x| s.holds(x[i])) } else { rows })
     }
 
     /// States of the particles in the world (deck frame for screens), in id order; a clump is

@@ -367,3 +367,45 @@ fn render_makes_a_movie_with_ffmpeg() {
     assert_eq!(without.status.code(), Some(2));
     assert!(stderr(&without).contains("hint: install it (Debian: `apt-get install ffmpeg`)"), "{}", stderr(&without));
 }
+
+/// `outputs.states` a user can afford: a time range and a region (here the first panel along
+/// the flow) write exactly the samples and the particles of a full run of the same scene that
+/// fall in them (the same seed: the same particles; what is written changes nothing of the run).
+#[test]
+fn states_can_be_cut_to_a_time_range_and_a_region() {
+    let dir = scratch("export-states-cut");
+    let run = |name: &str, states: &str| {
+        let run = dir.join(name);
+        let set = format!("outputs.states={states}");
+        let out = screenflow(&[
+            "simulate",
+            "scenes/smoke.yaml",
+            "--out",
+            run.to_str().unwrap(),
+            "--quiet",
+            "--set",
+            "time.duration_s=1.0",
+            "--set",
+            &set,
+        ]);
+        assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+        run
+    };
+    let full = run("full", "{interval_s: 0.1, columns: [size]}");
+    let cut = run("cut", "{interval_s: 0.1, columns: [size], from_s: 0.5, to_s: 0.8, region: {x_mm: [0, 150]}}");
+    let query = "SELECT round(time_s, 6), particle_id, x_m, z_m FROM read_parquet('RUN/states/*.parquet')";
+    let all = duckdb_rows(&full, &format!("{query} ORDER BY 1, 2"));
+    let kept = duckdb_rows(&cut, &format!("{query} ORDER BY 1, 2"));
+    let expected: Vec<&String> = all
+        .iter()
+        .filter(|l| {
+            let v: Vec<f64> = l.split_whitespace().map(|x| x.parse().unwrap()).collect();
+            (0.5..=0.8).contains(&v[0]) && (0.0..=0.150).contains(&v[2])
+        })
+        .collect();
+    assert!(expected.len() > 1000, "{} rows", expected.len());
+    assert_eq!(kept.iter().collect::<Vec<_>>(), expected);
+    let times =
+        duckdb_rows(&cut, "SELECT DISTINCT round(time_s, 6) FROM read_parquet('RUN/states/*.parquet') ORDER BY 1");
+    assert_eq!(times, ["0.5", "0.6", "0.7", "0.8"]);
+}
