@@ -9,23 +9,23 @@ use std::sync::OnceLock;
 use crate::clump_screen::duckdb_rows;
 use crate::common::{python, repo, scratch, screenflow, stderr};
 
+/// Simulates `scene` into `run` with `--set` overrides `sets`.
+fn simulate(scene: &str, run: &Path, sets: &[&str]) {
+    let mut args = vec!["simulate", scene, "--out", run.to_str().unwrap(), "--quiet"];
+    for set in sets {
+        args.extend(["--set", set]);
+    }
+    let out = screenflow(&args);
+    assert_eq!(out.status.code(), Some(0), "{scene}: {}", stderr(&out));
+}
+
 /// The smoke scene for 2 s with states every 0.5 s (velocity and size): four frames.
 fn sphere_run() -> &'static PathBuf {
     static RUN: OnceLock<PathBuf> = OnceLock::new();
     RUN.get_or_init(|| {
         let run = scratch("export-spheres").join("run");
-        let out = screenflow(&[
-            "simulate",
-            "scenes/smoke.yaml",
-            "--out",
-            run.to_str().unwrap(),
-            "--quiet",
-            "--set",
-            "time.duration_s=2.0",
-            "--set",
-            "outputs.states={interval_s: 0.5, columns: [velocity, size]}",
-        ]);
-        assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+        let states = "outputs.states={interval_s: 0.5, columns: [velocity, size]}";
+        simulate("scenes/smoke.yaml", &run, &["time.duration_s=2.0", states]);
         run
     })
 }
@@ -183,18 +183,8 @@ fn paraview_reads_the_collection_and_the_deck() {
 #[test]
 fn clumps_are_exported_as_their_spheres() {
     let run = scratch("export-clumps").join("run");
-    let out = screenflow(&[
-        "simulate",
-        "scenes/open-area-7x7-clumps.yaml",
-        "--out",
-        run.to_str().unwrap(),
-        "--quiet",
-        "--set",
-        "time.duration_s=0.1",
-        "--set",
-        "outputs.states={interval_s: 0.1, columns: [size]}",
-    ]);
-    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let states = "outputs.states={interval_s: 0.1, columns: [size]}";
+    simulate("scenes/open-area-7x7-clumps.yaml", &run, &["time.duration_s=0.1", states]);
     let dir = export(&run, "ovito", &[]);
     let seen = read("ovito", &dir);
     let frame = &seen["frames"][0];
@@ -250,16 +240,7 @@ fn clumps_are_exported_as_their_spheres() {
 #[test]
 fn a_run_without_states_says_how_to_ask_for_them() {
     let run = scratch("export-no-states").join("run");
-    let out = screenflow(&[
-        "simulate",
-        "scenes/smoke.yaml",
-        "--out",
-        run.to_str().unwrap(),
-        "--quiet",
-        "--set",
-        "time.duration_s=0.05",
-    ]);
-    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    simulate("scenes/smoke.yaml", &run, &["time.duration_s=0.05"]);
     let out = screenflow(&["export", run.to_str().unwrap(), "--to", "paraview"]);
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     let message = stderr(&out);
@@ -376,19 +357,7 @@ fn states_can_be_cut_to_a_time_range_and_a_region() {
     let dir = scratch("export-states-cut");
     let run = |name: &str, states: &str| {
         let run = dir.join(name);
-        let set = format!("outputs.states={states}");
-        let out = screenflow(&[
-            "simulate",
-            "scenes/smoke.yaml",
-            "--out",
-            run.to_str().unwrap(),
-            "--quiet",
-            "--set",
-            "time.duration_s=1.0",
-            "--set",
-            &set,
-        ]);
-        assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+        simulate("scenes/smoke.yaml", &run, &["time.duration_s=1.0", &format!("outputs.states={states}")]);
         run
     };
     let full = run("full", "{interval_s: 0.1, columns: [size]}");
