@@ -68,6 +68,21 @@ pub fn export(run_dir: &Path, options: &ExportOptions) -> Result<Exported, Error
     if options.to == Viewer::Paraview {
         std::fs::create_dir_all(out.join("particles")).map_err(io(format!("creating {}", out.display())))?;
     }
+    // the dump has no place for a comment: the frame and the columns are said beside it
+    let readme = match options.to {
+        Viewer::Ovito => {
+            "particles.dump: LAMMPS text dump, one block per sample (TIMESTEP: the step, TIME: the \
+                          simulated time in s); columns id, mol (the particle; a clump's body), type (size class + \
+                          1), x y z, radius, vx vy vz, quati quatj quatk quatw (a clump's orientation, x y z w)\n\
+                          deck/deck_NNNNN.vtp: the deck's surface at each sample, moved by the vibration\n"
+        }
+        Viewer::Paraview => {
+            "run.pvd: the collection (time step = simulated time, s); part 0 particles/particles_NNNNN.vtp, \
+                             part 1 deck/deck_NNNNN.vtp (the deck's surface, moved by the vibration)\n"
+        }
+    };
+    std::fs::write(out.join("README.txt"), format!("{}\n{readme}", vtk_xml::FRAME_NOTE))
+        .map_err(io(format!("writing {}", out.join("README.txt").display())))?;
     let deck_surface = scene.deck.as_ref().map(surface::surface);
     let mut dump = match options.to {
         Viewer::Ovito => Some(lammps_dump::Writer::create(&out.join("particles.dump"), scene.deck.as_ref())?),

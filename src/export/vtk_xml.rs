@@ -12,7 +12,7 @@ use crate::deck::surface::Surface;
 use crate::error::Error;
 
 /// Which frame the coordinates are in, in every file's header.
-const FRAME_NOTE: &str = "screenflow export: coordinates in metres, the states' frame (for a screen, the deck \
+pub const FRAME_NOTE: &str = "screenflow export: coordinates in metres, the states' frame (for a screen, the deck \
                           frame at its mean position: x along the flow from the feed end, y across, z normal to \
                           the deck, up from its top face)";
 

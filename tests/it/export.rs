@@ -98,6 +98,9 @@ fn ovito_reads_the_dump_as_the_states_say() {
     let run = sphere_run();
     let dir = export(run, "ovito", &[]);
     let seen = read("ovito", &dir);
+    // the dump cannot say its frame: README.txt beside it does
+    let readme = std::fs::read_to_string(dir.join("README.txt")).unwrap();
+    assert!(readme.contains("the deck frame at its mean position") && readme.contains("type (size class + 1)"));
     let frames = seen["frames"].as_array().unwrap();
     assert_eq!(frames.len(), 4, "samples at 0.5, 1.0, 1.5, 2.0 s");
     assert_eq!(seen["deck_frames"], 4);
