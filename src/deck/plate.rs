@@ -248,7 +248,8 @@ impl Plate {
     /// asks this first and skips the contact search.
     #[inline]
     pub fn clear_of(&self, c: DVec3, r: f64) -> bool {
-        let c = c - DVec3::Y * self.periodic_shift(c.y);
+        // (asked for every sphere near the deck every step: the walled deck does no more)
+        let c = if self.periodic_across { c - DVec3::Y * self.periodic_shift(c.y) } else { c };
         let t = self.thickness_m;
         let near_plate = c.z < r && c.z > -t - r;
         let side_span =
