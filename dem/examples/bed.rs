@@ -23,10 +23,19 @@ fn main() {
     let mut i = 0;
     while i < args.len() {
         match args[i].as_str() {
-            "--steps" => { steps = args[i + 1].parse().expect("--steps N"); i += 1; }
-            "--threads" => { threads = args[i + 1].parse().expect("--threads T"); i += 1; }
+            "--steps" => {
+                steps = args[i + 1].parse().expect("--steps N");
+                i += 1;
+            }
+            "--threads" => {
+                threads = args[i + 1].parse().expect("--threads T");
+                i += 1;
+            }
             "--no-simd" => simd = false,
-            "--skin" => { skin = args[i + 1].parse().expect("--skin S"); i += 1; }
+            "--skin" => {
+                skin = args[i + 1].parse().expect("--skin S");
+                i += 1;
+            }
             "--box" => {
                 let v: Vec<f64> = args[i + 1].split(',').map(|s| s.parse().expect("--box LX,LY")).collect();
                 boxlen = Some((v[0], v[1]));
@@ -63,7 +72,7 @@ fn main() {
         let el = t0.elapsed().as_secs_f64();
         let cpu = cpu_seconds() - c0;
         let st = world.stage_times();
-        eprintln!("stages: integrate {:.3} s, rebuild {:.3} s, pairs {:.3} s, particles {:.3} s", st.integrate, st.rebuild, st.pairs, st.particles);
+        eprintln!("stages: integrate {:.3} s, rebuild {:.3} s, pairs {:.3} s, particles {:.3} s, bodies {:.3} s", st.integrate, st.rebuild, st.pairs, st.particles, st.bodies);
         let st = world.contact_stats();
         println!(
             "{path}: {n} particles, {steps} steps, {threads} threads: {el:.3} s, {:.4e} particle-steps/s (cpu {cpu:.2} s: {:.4e} per cpu-second), KE = {:.9e} J, rebuilds = {}, pairs = {}, contacts = {} + {} wall, max overlap {:.3} %",
@@ -100,6 +109,7 @@ fn cpu_seconds() -> f64 {
     // fields after the parenthesised command name; utime and stime are fields 14 and 15
     let rest = &s[s.rfind(')').map(|i| i + 2).unwrap_or(0)..];
     let f: Vec<&str> = rest.split_whitespace().collect();
-    let ticks = f.get(11).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0) + f.get(12).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
+    let ticks = f.get(11).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0)
+        + f.get(12).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
     ticks / 100.0
 }

@@ -189,7 +189,12 @@ impl BodySet {
     pub(crate) fn permute(&mut self, order: &[u32]) -> Vec<u32> {
         debug_assert_eq!(order.len(), self.len());
         let mut new_of = vec![NO_BODY; order.len()];
-        let (mut member, mut offset, mut arm, mut start) = (Vec::with_capacity(self.member.len()), Vec::with_capacity(self.member.len()), Vec::with_capacity(self.member.len()), Vec::with_capacity(order.len() + 1));
+        let (mut member, mut offset, mut arm, mut start) = (
+            Vec::with_capacity(self.member.len()),
+            Vec::with_capacity(self.member.len()),
+            Vec::with_capacity(self.member.len()),
+            Vec::with_capacity(order.len() + 1),
+        );
         start.push(0u32);
         for (k, &b) in order.iter().enumerate() {
             new_of[b as usize] = k as u32;

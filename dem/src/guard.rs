@@ -64,14 +64,28 @@ pub struct GuardViolation {
 impl fmt::Display for GuardViolation {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let x = self.position;
-        write!(f, "particle {} at t = {:.6e} s (step {}), at ({:.4}, {:.4}, {:.4}) m: ", self.particle_id, self.time, self.step, x.x, x.y, x.z)?;
+        write!(
+            f,
+            "particle {} at t = {:.6e} s (step {}), at ({:.4}, {:.4}, {:.4}) m: ",
+            self.particle_id, self.time, self.step, x.x, x.y, x.z
+        )?;
         match &self.cause {
             GuardCause::NonFinite { field } => write!(f, "non-finite {field}"),
             GuardCause::Overlap { fraction, limit, partner: Some(p) } => {
-                write!(f, "overlap with particle {p} is {:.1} % of the radius (limit {:.1} %)", fraction * 100.0, limit * 100.0)
+                write!(
+                    f,
+                    "overlap with particle {p} is {:.1} % of the radius (limit {:.1} %)",
+                    fraction * 100.0,
+                    limit * 100.0
+                )
             }
             GuardCause::Overlap { fraction, limit, partner: None } => {
-                write!(f, "overlap with a wall is {:.1} % of the radius (limit {:.1} %)", fraction * 100.0, limit * 100.0)
+                write!(
+                    f,
+                    "overlap with a wall is {:.1} % of the radius (limit {:.1} %)",
+                    fraction * 100.0,
+                    limit * 100.0
+                )
             }
             GuardCause::Speed { speed, limit } => write!(f, "speed {speed:.3} m/s exceeds {limit} m/s"),
         }

@@ -31,8 +31,8 @@ pub use contact::{ContactModel, Interaction, Material, MaterialTable, RollingMod
 pub use glam::{DQuat, DVec3};
 pub use guard::{GuardCause, GuardLimits, GuardViolation};
 pub use neighbor::Periodicity;
-pub use particle::csv::{load_particles_csv, CsvError};
+pub use particle::csv::{CsvError, load_particles_csv};
 pub use particle::{ParticleId, ParticleInit, ParticleSet};
 pub use snapshot::{SNAPSHOT_MAGIC, SNAPSHOT_VERSION, SnapshotError};
 pub use wall::{AaBox, Motion, Plane, Wall, WallContact, WallGeometry, WallShape};
-pub use world::{ContactStats, StageTimes, World, WorldConfig, WallState};
+pub use world::{ContactStats, StageTimes, WallState, World, WorldConfig};

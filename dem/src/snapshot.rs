@@ -533,8 +533,9 @@ impl Saved {
                         pr.shift, c.coeff
                     ));
                 }
-                // the parallel phases rely on it: a pair runs in the group of its particles' blocks
-                if nb.blocks.group(nb.block_of[a], nb.block_of[b]) != g {
+                // the parallel phases rely on it: a pair runs in the group of its particles'
+                // blocks, or in the far group (the last: one thread runs it alone)
+                if g != gs.len() - 2 && nb.blocks.group(nb.block_of[a], nb.block_of[b]) != g {
                     return Err(format!("pair {k} in group {g}, not its blocks' group"));
                 }
             }

@@ -37,7 +37,7 @@ use crate::body::{BodyInit, BodySet, NO_BODY};
 #[cfg(target_arch = "x86_64")]
 use crate::contact::lanes::F64x4;
 use crate::contact::lanes::{Real, V3};
-use crate::contact::{self, Coeffs, ContactModel, MaterialTable, RollingModel, ROLL_CDT, ROLL_EPSD2, ROLL_NONE};
+use crate::contact::{self, Coeffs, ContactModel, MaterialTable, ROLL_CDT, ROLL_EPSD2, ROLL_NONE, RollingModel};
 use crate::guard::{GuardCause, GuardLimits, GuardViolation};
 use crate::integrate::rigid_richardson::{self, RigidState};
 use crate::integrate::velocity_verlet;
@@ -53,6 +53,9 @@ pub(crate) const PCHUNK: usize = 512;
 const PAR_MIN_PAIRS: usize = 16_384;
 /// Fewest particles for which the per-particle passes run in parallel.
 const PAR_MIN_PARTICLES: usize = 4096;
+/// Pairs of added particles the far group takes before a rebuild is cheaper (see
+/// `World::list_added`), at the least.
+const MIN_FAR_LIMIT: usize = 4096;
 
 /// Settings of a world.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -164,6 +167,11 @@ pub struct StageTimes {
     pub pairs: f64,
     /// Walls, gravity, second half kick.
     pub particles: f64,
+    /// Rigid bodies: sub-sphere forces summed per body, its kick and its spheres placed.
+    pub bodies: f64,
+    /// Neighbour rebuilds forced by a change of the particles (added, removed, moved), not by
+    /// a displacement beyond half the skin.
+    pub forced_rebuilds: u64,
 }
 
 /// A DEM world of spheres.
@@ -272,10 +280,17 @@ impl World {
         let (lo, hi, sign) = if id_a < id_b { (id_a, id_b, 1.0) } else { (id_b, id_a, -1.0) };
         let ids = &self.particles.id;
         if self.nb.valid {
-            self.nb.list.pairs.iter().position(|p| ids[p.a as usize] == lo && ids[p.b as usize] == hi)
+            self.nb
+                .list
+                .pairs
+                .iter()
+                .position(|p| ids[p.a as usize] == lo && ids[p.b as usize] == hi)
                 .map(|k| (self.nb.list.shear[k] * sign, self.nb.list.roll[k] * sign))
         } else {
-            self.nb.carried.iter().find(|c| ids[c.a as usize] == lo && ids[c.b as usize] == hi)
+            self.nb
+                .carried
+                .iter()
+                .find(|c| ids[c.a as usize] == lo && ids[c.b as usize] == hi)
                 .map(|c| (c.shear * sign, c.roll * sign))
         }
     }
@@ -341,10 +356,11 @@ impl World {
     pub fn add_particle(&mut self, p: ParticleInit) -> usize {
         assert!((p.material as usize) < self.materials.len(), "particle material out of range");
         assert!(p.radius > 0.0);
-        self.invalidate_list();
         let rho = self.materials.material(p.material).density;
         self.particles.push(&p, rho);
-        self.particles.len() - 1
+        let i = self.particles.len() - 1;
+        self.list_added(i);
+        i
     }
 
     /// Add many particles.
@@ -362,7 +378,6 @@ impl World {
         assert!(b.mass > 0.0 && !b.spheres.is_empty(), "a body needs a mass and a sphere");
         assert!(b.inertia.min_element() >= 0.0, "negative principal moment");
         assert!(self.particles.len() + b.spheres.len() < NO_BODY as usize && self.bodies.len() < NO_BODY as usize - 1);
-        self.invalidate_list();
         let q = b.orientation.normalize();
         let a = rigid_richardson::rotation(q);
         let angmom = rigid_richardson::omega_to_angmom(b.omega, &a, b.inertia);
@@ -382,6 +397,37 @@ impl World {
             self.particles.push_sub(&p, b.mass, index);
         }
         self.bodies.push(&b, q, angmom, first);
+        self.list_added(first as usize);
+    }
+
+    /// Lists the pairs of the particles from `first` on, just added, in the far group of the
+    /// current list, so that adding a few particles costs no rebuild; once the far group holds
+    /// an eighth of the pairs (it runs on one thread), the list is rebuilt instead.
+    fn list_added(&mut self, first: usize) {
+        if !self.nb.valid {
+            return;
+        }
+        let nb = &mut self.nb;
+        if nb.list.far_pairs() > (nb.list.pairs.len() / 8).max(MIN_FAR_LIMIT) {
+            self.invalidate_list();
+            return;
+        }
+        let p = &self.particles;
+        for &x in &p.position[first..] {
+            nb.x_build.push(x);
+            nb.block_of.push(nb.blocks.block_of(x));
+        }
+        let inp = BuildInput {
+            pos: &nb.x_build,
+            radius: &p.radius,
+            inv_mass: &p.inv_mass,
+            id: &p.id,
+            material: &p.material,
+            n_materials: self.materials.len(),
+            block: &nb.block_of,
+            units: None,
+        };
+        nb.list.add_to_far_group(&inp, first..p.len(), self.cfg.skin, &self.cfg.periodic, &p.body);
     }
 
     /// Fix particle `index` in space (infinite mass and inertia; it still feels no force).
@@ -452,8 +498,13 @@ impl World {
         if removed == 0 {
             return 0;
         }
-        self.invalidate_list();
         let map = self.particles.retain(keep);
+        if self.nb.valid {
+            // the list stays valid without the removed particles' pairs
+            self.nb.list.drop_removed(&map);
+            retain(&mut self.nb.x_build, keep);
+            retain(&mut self.nb.block_of, keep);
+        }
         if !body_keep.is_empty() {
             let bmap = self.bodies.retain(&body_keep, &map);
             for b in &mut self.particles.body {
@@ -551,6 +602,7 @@ impl World {
         let t1 = std::time::Instant::now();
         self.times.integrate += (t1 - t0).as_secs_f64();
         if !self.nb.valid || max_d2 > half_skin * half_skin {
+            self.times.forced_rebuilds += u64::from(!self.nb.valid);
             self.rebuild();
             self.times.rebuild += t1.elapsed().as_secs_f64();
         }
@@ -558,7 +610,7 @@ impl World {
         if !self.bodies.is_empty() {
             let t2 = std::time::Instant::now();
             self.body_forces(true);
-            self.times.particles += t2.elapsed().as_secs_f64();
+            self.times.bodies += t2.elapsed().as_secs_f64();
         }
     }
 
@@ -569,14 +621,30 @@ impl World {
         let dt = self.cfg.dt;
         let g = self.cfg.gravity;
         let p = &mut self.particles;
-        let BodySet { member_start, member, arm, mass, inv_mass, inv_inertia, position, orientation, force, torque, velocity, angmom, omega, .. } = &mut self.bodies;
+        let BodySet {
+            member_start,
+            member,
+            arm,
+            mass,
+            inv_mass,
+            inv_inertia,
+            position,
+            orientation,
+            force,
+            torque,
+            velocity,
+            angmom,
+            omega,
+            ..
+        } = &mut self.bodies;
         // Written per body k: its own columns at k and its members' particle columns, which no
         // other body has (a sub-sphere belongs to one body): disjoint writes.
         let (pv, pw) = (SendPtr(p.velocity.as_mut_ptr()), SendPtr(p.omega.as_mut_ptr()));
         let (bf, bt) = (SendPtr(force.as_mut_ptr()), SendPtr(torque.as_mut_ptr()));
         let (bv, bl, bw) = (SendPtr(velocity.as_mut_ptr()), SendPtr(angmom.as_mut_ptr()), SendPtr(omega.as_mut_ptr()));
         let (pforce, ptorque) = (&p.force, &p.torque);
-        let (member_start, member, arm, mass, inv_mass, inv_inertia, position, orientation) = (&*member_start, &*member, &*arm, &*mass, &*inv_mass, &*inv_inertia, &*position, &*orientation);
+        let (member_start, member, arm, mass, inv_mass, inv_inertia, position, orientation) =
+            (&*member_start, &*member, &*arm, &*mass, &*inv_mass, &*inv_inertia, &*position, &*orientation);
         for_each_body(mass.len(), |k| unsafe {
             let (s, e) = (member_start[k] as usize, member_start[k + 1] as usize);
             let (mut f, mut t) = (DVec3::ZERO, DVec3::ZERO);
@@ -589,7 +657,13 @@ impl World {
             *bf.get().add(k) = f;
             *bt.get().add(k) = t;
             if kick {
-                let mut st = RigidState { x: position[k], v: *bv.get().add(k), l: *bl.get().add(k), omega: *bw.get().add(k), q: orientation[k] };
+                let mut st = RigidState {
+                    x: position[k],
+                    v: *bv.get().add(k),
+                    l: *bl.get().add(k),
+                    omega: *bw.get().add(k),
+                    q: orientation[k],
+                };
                 rigid_richardson::final_integrate(dt, &mut st, f, t, inv_mass[k], inv_inertia[k]);
                 *bv.get().add(k) = st.v;
                 *bl.get().add(k) = st.l;
@@ -611,9 +685,25 @@ impl World {
         let per = self.cfg.periodic;
         let periodic = per.x.is_some() || per.y.is_some();
         let p = &mut self.particles;
-        let BodySet { member_start, member, offset, arm, force, torque, inv_mass, inv_inertia, position, velocity, angmom, omega, orientation, .. } = &mut self.bodies;
+        let BodySet {
+            member_start,
+            member,
+            offset,
+            arm,
+            force,
+            torque,
+            inv_mass,
+            inv_inertia,
+            position,
+            velocity,
+            angmom,
+            omega,
+            orientation,
+            ..
+        } = &mut self.bodies;
         // Disjoint writes as in `body_forces`.
-        let (px, pv, pw) = (SendPtr(p.position.as_mut_ptr()), SendPtr(p.velocity.as_mut_ptr()), SendPtr(p.omega.as_mut_ptr()));
+        let (px, pv, pw) =
+            (SendPtr(p.position.as_mut_ptr()), SendPtr(p.velocity.as_mut_ptr()), SendPtr(p.omega.as_mut_ptr()));
         let (bx, bv, bl, bw, bq, barm) = (
             SendPtr(position.as_mut_ptr()),
             SendPtr(velocity.as_mut_ptr()),
@@ -622,9 +712,16 @@ impl World {
             SendPtr(orientation.as_mut_ptr()),
             SendPtr(arm.as_mut_ptr()),
         );
-        let (member_start, member, offset, force, torque, inv_mass, inv_inertia) = (&*member_start, &*member, &*offset, &*force, &*torque, &*inv_mass, &*inv_inertia);
+        let (member_start, member, offset, force, torque, inv_mass, inv_inertia) =
+            (&*member_start, &*member, &*offset, &*force, &*torque, &*inv_mass, &*inv_inertia);
         for_each_body(inv_mass.len(), |k| unsafe {
-            let mut st = RigidState { x: *bx.get().add(k), v: *bv.get().add(k), l: *bl.get().add(k), omega: *bw.get().add(k), q: *bq.get().add(k) };
+            let mut st = RigidState {
+                x: *bx.get().add(k),
+                v: *bv.get().add(k),
+                l: *bl.get().add(k),
+                omega: *bw.get().add(k),
+                q: *bq.get().add(k),
+            };
             rigid_richardson::initial_integrate(dt, &mut st, force[k], torque[k], inv_mass[k], inv_inertia[k]);
             *bx.get().add(k) = st.x;
             *bv.get().add(k) = st.v;
@@ -673,22 +770,43 @@ impl World {
         let x_build = &self.nb.x_build;
         // with bodies, the displacement is measured after the body pass has placed the sub-spheres
         let valid = self.nb.valid && x_build.len() == p.position.len() && self.bodies.is_empty();
-        let body = |c: usize, pos: &mut [DVec3], vel: &mut [DVec3], om: &mut [DVec3], f: &mut [DVec3], t: &mut [DVec3], sc: &mut ChunkScratch| {
+        let body = |c: usize,
+                    pos: &mut [DVec3],
+                    vel: &mut [DVec3],
+                    om: &mut [DVec3],
+                    f: &mut [DVec3],
+                    t: &mut [DVec3],
+                    sc: &mut ChunkScratch| {
             let s = c * PCHUNK;
             let e = s + pos.len();
             let xb = if valid { Some(&x_build[s..e]) } else { None };
-            sc.max_d2 = velocity_verlet::initial_integrate(dt, pos, vel, om, f, t, &inv_mass[s..e], &inv_inertia[s..e], xb);
+            sc.max_d2 =
+                velocity_verlet::initial_integrate(dt, pos, vel, om, f, t, &inv_mass[s..e], &inv_inertia[s..e], xb);
             // forces are used up: zero them here (in parallel) for the next evaluation
             f.fill(DVec3::ZERO);
             t.fill(DVec3::ZERO);
         };
         if rayon::current_num_threads() > 1 && p.position.len() >= PAR_MIN_PARTICLES {
-            (p.position.par_chunks_mut(PCHUNK), p.velocity.par_chunks_mut(PCHUNK), p.omega.par_chunks_mut(PCHUNK), p.force.par_chunks_mut(PCHUNK), p.torque.par_chunks_mut(PCHUNK), self.scratch[..nchunks].par_iter_mut())
+            (
+                p.position.par_chunks_mut(PCHUNK),
+                p.velocity.par_chunks_mut(PCHUNK),
+                p.omega.par_chunks_mut(PCHUNK),
+                p.force.par_chunks_mut(PCHUNK),
+                p.torque.par_chunks_mut(PCHUNK),
+                self.scratch[..nchunks].par_iter_mut(),
+            )
                 .into_par_iter()
                 .enumerate()
                 .for_each(|(c, (pos, vel, om, f, t, sc))| body(c, pos, vel, om, f, t, sc));
         } else {
-            let it = p.position.chunks_mut(PCHUNK).zip(p.velocity.chunks_mut(PCHUNK)).zip(p.omega.chunks_mut(PCHUNK)).zip(p.force.chunks_mut(PCHUNK)).zip(p.torque.chunks_mut(PCHUNK)).zip(self.scratch[..nchunks].iter_mut());
+            let it = p
+                .position
+                .chunks_mut(PCHUNK)
+                .zip(p.velocity.chunks_mut(PCHUNK))
+                .zip(p.omega.chunks_mut(PCHUNK))
+                .zip(p.force.chunks_mut(PCHUNK))
+                .zip(p.torque.chunks_mut(PCHUNK))
+                .zip(self.scratch[..nchunks].iter_mut());
             for (c, (((((pos, vel), om), f), t), sc)) in it.enumerate() {
                 body(c, pos, vel, om, f, t, sc);
             }
@@ -868,9 +986,19 @@ impl World {
         for w in &mut self.walls {
             w.set_time(t);
         }
-        let saved = if update { None } else { Some((self.nb.list.shear.clone(), self.nb.list.roll.clone(), self.nb.list.has_hist.clone())) };
+        let saved = if update {
+            None
+        } else {
+            Some((self.nb.list.shear.clone(), self.nb.list.roll.clone(), self.nb.list.has_hist.clone()))
+        };
         assert!(self.nb.valid && self.nb.x_build.len() == self.particles.len(), "pair list out of date");
-        debug_assert!(self.nb.list.pairs.iter().all(|p| (p.a as usize) < self.particles.len() && (p.b as usize) < self.particles.len()));
+        debug_assert!(
+            self.nb
+                .list
+                .pairs
+                .iter()
+                .all(|p| (p.a as usize) < self.particles.len() && (p.b as usize) < self.particles.len())
+        );
         let threads = rayon::current_num_threads();
         // Path choice by size and thread count only: both paths run the same groups in the
         // same order per particle (see `neighbor::blocks`), so results are bit-identical.
@@ -916,13 +1044,19 @@ impl World {
             avx2: self.simd,
         };
         let phases = self.nb.blocks.phases();
-        let (x, rad, mass, inv_mass, inv_inertia, mat) = (&p.position, &p.radius, &p.mass, &p.inv_mass, &p.inv_inertia, &p.material);
+        let (x, rad, mass, inv_mass, inv_inertia, mat) =
+            (&p.position, &p.radius, &p.mass, &p.inv_mass, &p.inv_inertia, &p.material);
         let pbody = &p.body;
         let has_bodies = !self.bodies.is_empty();
         let walls = &self.walls;
         let materials = &self.materials;
         let gravity = self.cfg.gravity;
-        let body = |c: usize, force: &mut [DVec3], torque: &mut [DVec3], vel: &mut [DVec3], om: &mut [DVec3], sc: &mut ChunkScratch| {
+        let body = |c: usize,
+                    force: &mut [DVec3],
+                    torque: &mut [DVec3],
+                    vel: &mut [DVec3],
+                    om: &mut [DVec3],
+                    sc: &mut ChunkScratch| {
             let base = c * PCHUNK;
             let ChunkScratch { contacts, hist, new_hist, .. } = sc;
             new_hist.clear();
@@ -948,10 +1082,28 @@ impl World {
                                 roll = hist[cur].roll;
                                 cur += 1;
                             }
-                            let (wf, wt) = contact::wall_contact::<F, R, C>(cf, ct.normal, ct.overlap, ri, mass[i], vel[l] - ct.velocity, om[l], dt, &mut shear, &mut roll);
+                            let (wf, wt) = contact::wall_contact::<F, R, C>(
+                                cf,
+                                ct.normal,
+                                ct.overlap,
+                                ri,
+                                mass[i],
+                                vel[l] - ct.velocity,
+                                om[l],
+                                dt,
+                                &mut shear,
+                                &mut roll,
+                            );
                             force[l] += wf;
                             torque[l] += wt;
-                            new_hist.push(WallState { particle: i as u32, wall: wi as u32, feature: ct.feature, shear, roll, overlap: ct.overlap });
+                            new_hist.push(WallState {
+                                particle: i as u32,
+                                wall: wi as u32,
+                                feature: ct.feature,
+                                shear,
+                                roll,
+                                overlap: ct.overlap,
+                            });
                         }};
                     }
                     let cf = if mat[i] == mat[base] { cf } else { materials.pair(mat[i], wall.material) };
@@ -959,7 +1111,13 @@ impl World {
                         // inline fast path: same arithmetic as Plane::contacts
                         let d = (xi - wall.displacement - pl.origin).dot(pl.normal);
                         if d < ri {
-                            let ct = WallContact { feature: 0, normal: pl.normal, overlap: ri - d, point: xi - pl.normal * d, velocity: wall.velocity };
+                            let ct = WallContact {
+                                feature: 0,
+                                normal: pl.normal,
+                                overlap: ri - d,
+                                point: xi - pl.normal * d,
+                                velocity: wall.velocity,
+                            };
                             apply!(cf, &ct);
                         }
                     } else {
@@ -981,7 +1139,15 @@ impl World {
                     let f = force[l] + gravity * mass[i];
                     force[l] = f;
                     if kick {
-                        velocity_verlet::final_integrate(dt, &mut vel[l], &mut om[l], f, torque[l], inv_mass[i], inv_inertia[i]);
+                        velocity_verlet::final_integrate(
+                            dt,
+                            &mut vel[l],
+                            &mut om[l],
+                            f,
+                            torque[l],
+                            inv_mass[i],
+                            inv_inertia[i],
+                        );
                     }
                 }
             } else {
@@ -990,7 +1156,15 @@ impl World {
                     let f = force[l] + gravity * mass[i];
                     force[l] = f;
                     if kick {
-                        velocity_verlet::final_integrate(dt, &mut vel[l], &mut om[l], f, torque[l], inv_mass[i], inv_inertia[i]);
+                        velocity_verlet::final_integrate(
+                            dt,
+                            &mut vel[l],
+                            &mut om[l],
+                            f,
+                            torque[l],
+                            inv_mass[i],
+                            inv_inertia[i],
+                        );
                     }
                 }
             }
@@ -1126,7 +1300,13 @@ impl World {
             }
         };
         for i in 0..p.len() {
-            let fields = [("position", p.position[i]), ("velocity", p.velocity[i]), ("angular velocity", p.omega[i]), ("force", p.force[i]), ("torque", p.torque[i])];
+            let fields = [
+                ("position", p.position[i]),
+                ("velocity", p.velocity[i]),
+                ("angular velocity", p.omega[i]),
+                ("force", p.force[i]),
+                ("torque", p.torque[i]),
+            ];
             if let Some((name, _)) = fields.iter().find(|(_, v)| !v.is_finite()) {
                 consider(p.id[i], 0, GuardCause::NonFinite { field: name });
                 continue;
@@ -1160,14 +1340,22 @@ impl World {
             let frac = delta / p.radius[a].min(p.radius[b]);
             if frac > limits.max_overlap_fraction {
                 let (id, partner) = if p.id[a] < p.id[b] { (p.id[a], p.id[b]) } else { (p.id[b], p.id[a]) };
-                consider(id, 1, GuardCause::Overlap { fraction: frac, limit: limits.max_overlap_fraction, partner: Some(partner) });
+                consider(
+                    id,
+                    1,
+                    GuardCause::Overlap { fraction: frac, limit: limits.max_overlap_fraction, partner: Some(partner) },
+                );
             }
         }
         for w in self.scratch.iter().flat_map(|s| s.hist.iter()) {
             let i = w.particle as usize;
             let frac = w.overlap / p.radius[i];
             if frac > limits.max_overlap_fraction {
-                consider(p.id[i], 1, GuardCause::Overlap { fraction: frac, limit: limits.max_overlap_fraction, partner: None });
+                consider(
+                    p.id[i],
+                    1,
+                    GuardCause::Overlap { fraction: frac, limit: limits.max_overlap_fraction, partner: None },
+                );
             }
         }
         match worst {
@@ -1334,12 +1522,22 @@ impl PairCtx<'_> {
     #[inline(never)]
     unsafe fn run_group<const F: bool, const R: u8, const C: bool>(&self, g: usize) {
         let (s, e) = (self.group_start[g], self.group_start[g + 1]);
-        let mut st = Stage { k: [0; BATCH + 4], dx: [0.0; BATCH + 4], dy: [0.0; BATCH + 4], dz: [0.0; BATCH + 4], rsq: [0.0; BATCH + 4] };
+        let mut st = Stage {
+            k: [0; BATCH + 4],
+            dx: [0.0; BATCH + 4],
+            dy: [0.0; BATCH + 4],
+            dz: [0.0; BATCH + 4],
+            rsq: [0.0; BATCH + 4],
+        };
         let mut base = s;
         while base < e {
             let m = BATCH.min(e - base);
             #[cfg(target_arch = "x86_64")]
-            let nt = if self.avx2 { unsafe { self.distance_avx2::<F, R>(base, m, &mut st) } } else { unsafe { self.distance_range::<F, R>(base, base + m, &mut st, 0) } };
+            let nt = if self.avx2 {
+                unsafe { self.distance_avx2::<F, R>(base, m, &mut st) }
+            } else {
+                unsafe { self.distance_range::<F, R>(base, base + m, &mut st, 0) }
+            };
             #[cfg(not(target_arch = "x86_64"))]
             let nt = unsafe { self.distance_range::<F, R>(base, base + m, &mut st, 0) };
             #[cfg(target_arch = "x86_64")]
@@ -1363,7 +1561,13 @@ impl PairCtx<'_> {
     /// Distance test of pairs `from..to`, staging the touching ones from slot `nt`; returns the
     /// new slot count. Resets the history of pairs that separated.
     #[inline(always)]
-    unsafe fn distance_range<const F: bool, const R: u8>(&self, from: usize, to: usize, st: &mut Stage, mut nt: usize) -> usize {
+    unsafe fn distance_range<const F: bool, const R: u8>(
+        &self,
+        from: usize,
+        to: usize,
+        st: &mut Stage,
+        mut nt: usize,
+    ) -> usize {
         let (x, rad) = (self.x, self.rad);
         for k in from..to {
             unsafe {
@@ -1422,13 +1626,15 @@ impl PairCtx<'_> {
                 let ib = _mm_set_epi32(p[3].b as i32, p[2].b as i32, p[1].b as i32, p[0].b as i32);
                 let is = _mm_set_epi32(p[3].shift as i32, p[2].shift as i32, p[1].shift as i32, p[0].shift as i32);
                 let three = _mm_set1_epi32(3);
-                let (ia3, ib3, is3) = (_mm_mullo_epi32(ia, three), _mm_mullo_epi32(ib, three), _mm_mullo_epi32(is, three));
+                let (ia3, ib3, is3) =
+                    (_mm_mullo_epi32(ia, three), _mm_mullo_epi32(ib, three), _mm_mullo_epi32(is, three));
                 let g = |base: *const f64, idx: __m128i| _mm256_i32gather_pd::<8>(base, idx);
                 let dx = _mm256_add_pd(_mm256_sub_pd(g(xp, ia3), g(xp, ib3)), g(sp, is3));
                 let dy = _mm256_add_pd(_mm256_sub_pd(g(xp.add(1), ia3), g(xp.add(1), ib3)), g(sp.add(1), is3));
                 let dz = _mm256_add_pd(_mm256_sub_pd(g(xp.add(2), ia3), g(xp.add(2), ib3)), g(sp.add(2), is3));
                 let radsum = _mm256_add_pd(g(rp, ia), g(rp, ib));
-                let rsq = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz));
+                let rsq =
+                    _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz));
                 let touch = _mm256_cmp_pd::<_CMP_LT_OQ>(rsq, _mm256_mul_pd(radsum, radsum));
                 let mask = _mm256_movemask_pd(touch) as usize;
                 let perm = _mm256_loadu_si256(COMPACT.get_unchecked(mask).as_ptr() as *const __m256i);
@@ -1512,7 +1718,11 @@ impl PairCtx<'_> {
                 let pcs = ks.map(|k| self.consts.get_unchecked(k));
                 let ia = prs.map(|p| p.a as usize);
                 let ib = prs.map(|p| p.b as usize);
-                let d = V3::new(F64x4::load(st.dx.as_ptr().add(t)), F64x4::load(st.dy.as_ptr().add(t)), F64x4::load(st.dz.as_ptr().add(t)));
+                let d = V3::new(
+                    F64x4::load(st.dx.as_ptr().add(t)),
+                    F64x4::load(st.dy.as_ptr().add(t)),
+                    F64x4::load(st.dz.as_ptr().add(t)),
+                );
                 let r = F64x4::load(st.rsq.as_ptr().add(t)).sqrt();
                 let ra = F64x4::from_array(ia.map(|i| *self.rad.get_unchecked(i)));
                 let rb = F64x4::from_array(ib.map(|i| *self.rad.get_unchecked(i)));
@@ -1544,10 +1754,15 @@ impl PairCtx<'_> {
                 };
                 // hardware gathers from the DVec3 columns (element 3 i + c)
                 use std::arch::x86_64::{__m128i, _mm_set_epi32, _mm256_i32gather_pd};
-                let idx3 = |v: [usize; 4]| _mm_set_epi32(3 * v[3] as i32, 3 * v[2] as i32, 3 * v[1] as i32, 3 * v[0] as i32);
+                let idx3 =
+                    |v: [usize; 4]| _mm_set_epi32(3 * v[3] as i32, 3 * v[2] as i32, 3 * v[1] as i32, 3 * v[0] as i32);
                 let gv = |base: *const DVec3, idx: __m128i| {
                     let p = base as *const f64;
-                    V3::new(F64x4(_mm256_i32gather_pd::<8>(p, idx)), F64x4(_mm256_i32gather_pd::<8>(p.add(1), idx)), F64x4(_mm256_i32gather_pd::<8>(p.add(2), idx)))
+                    V3::new(
+                        F64x4(_mm256_i32gather_pd::<8>(p, idx)),
+                        F64x4(_mm256_i32gather_pd::<8>(p.add(1), idx)),
+                        F64x4(_mm256_i32gather_pd::<8>(p.add(2), idx)),
+                    )
                 };
                 let (ia3, ib3, ik3) = (idx3(ia), idx3(ib), idx3(ks));
                 let vr = gv(self.v, ia3) - gv(self.v, ib3);
@@ -1595,4 +1810,10 @@ impl PairCtx<'_> {
             unsafe { self.contact_one::<F, R, C>(st, t) };
         }
     }
+}
+
+/// Keeps the elements whose `keep` is true, in order.
+fn retain<T>(v: &mut Vec<T>, keep: &[bool]) {
+    let mut k = keep.iter();
+    v.retain(|_| *k.next().expect("one flag per element"));
 }

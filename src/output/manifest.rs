@@ -76,6 +76,39 @@ pub struct Manifest {
     pub feed_streams: Vec<FeedStream>,
     /// Parts, rows and bytes written per table.
     pub tables: std::collections::BTreeMap<String, TableStats>,
+    /// Where the wall time of the steps went (the steps this process ran: since the resume, for
+    /// a resumed run).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub step_split: Option<StepSplit>,
+}
+
+/// Wall time of the stages of a step, summed over `steps` steps, s. With two threads a stage
+/// is timed from its start to the end of its last thread.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct StepSplit {
+    pub steps: u64,
+    pub wall_time_s: f64,
+    /// Half kick and drift (a clump: its body, then its spheres placed).
+    pub integrate_s: f64,
+    pub neighbour_rebuild_s: f64,
+    pub neighbour_rebuilds: u64,
+    /// Rebuilds forced by particles added or removed (not by a displacement beyond half the skin).
+    pub forced_rebuilds: u64,
+    pub pair_contacts_s: f64,
+    /// Deck and wall contacts, gravity and the second half kick (per particle).
+    pub walls_and_kick_s: f64,
+    /// Clumps: the forces of their spheres summed per body, the body's kick.
+    pub rigid_bodies_s: f64,
+    /// The feeder: particles created in the feed box.
+    pub feeder_s: f64,
+    /// Created particles put into the world and terminated ones taken out.
+    pub particle_changes_s: f64,
+    /// Fates: first deck contacts, passes, discharges, losses.
+    pub fates_s: f64,
+    /// Events, diagnostics, states and checkpoints written.
+    pub output_s: f64,
+    /// The rest of the loop (guard, progress).
+    pub other_s: f64,
 }
 
 /// One stream of the feed (see [`Manifest::feed_streams`]).

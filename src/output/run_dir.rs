@@ -23,6 +23,7 @@ pub struct RunOutcome {
     pub sphere_steps: u64,
     pub mass_balance: MassBalance,
     pub feed_streams: Vec<manifest::FeedStream>,
+    pub step_split: Option<manifest::StepSplit>,
 }
 
 /// An open run directory with a writer per table the scene asks for.
@@ -76,6 +77,7 @@ impl RunDir {
             mass_balance_closes: true,
             feed_streams: Vec::new(),
             tables: BTreeMap::new(),
+            step_split: None,
         };
         manifest.write(path)?;
         Ok(RunDir::assemble(path, (events, states, diagnostics), manifest, scene_text, 0.0))
@@ -236,6 +238,7 @@ impl RunDir {
         m.mass_balance = outcome.mass_balance;
         m.mass_balance_closes = outcome.mass_balance.closes();
         m.feed_streams = outcome.feed_streams;
+        m.step_split = outcome.step_split;
         m.tables = tables;
         m.write(&self.path)?;
         match writer_error {

@@ -20,7 +20,7 @@ use dem::{GuardLimits, World};
 use crate::check;
 use crate::checkpoint::{self, Checkpoint, codec};
 use crate::error::{Error, InputError};
-use crate::output::manifest::{Manifest, Status};
+use crate::output::manifest::{Manifest, Status, StepSplit};
 use crate::output::rows::{DiagnosticsRow, DiagnosticsRows, Event, EventRows, StateRows};
 use crate::output::{PartOptions, RunDir, RunOutcome};
 use crate::progress::{Progress, Snapshot};
@@ -316,6 +316,13 @@ impl<'a> Runner<'a> {
         let mut last_diag = (Instant::now(), self.particle_steps);
         let mut failure: Option<String> = None;
         let mut interrupted: Option<usize> = None;
+        // where the loop's wall time goes (the world's own stages from its stage times)
+        let mut split = StepSplit::default();
+        let mut world_s = 0.0;
+        let world_before = self.world.stage_times();
+        let (builds_before, changes_before) =
+            (self.world.neighbor_builds(), self.screen.as_ref().map_or(0.0, Screen::changes_s));
+        let mut clock = Lap(Instant::now());
 
         // A write that fails (a full disk) stops the run as a failure: the manifest says so, the
         // complete parts and checkpoints stay, and the run can be resumed from its last checkpoint.
@@ -343,10 +350,14 @@ impl<'a> Runner<'a> {
                 }
             };
             for step in first..=scene.steps {
+                clock.lap(&mut split.other_s);
                 if let Some(screen) = &mut self.screen {
                     screen.feed(&mut self.world, &mut self.ledger, &mut self.events);
                 }
+                clock.lap(&mut split.feeder_s);
                 self.world.step();
+                clock.lap(&mut world_s);
+                split.steps += 1;
                 let t = self.world.time();
                 let spheres = self.world.particles().len();
                 self.sphere_steps += spheres as u64;
@@ -354,8 +365,10 @@ impl<'a> Runner<'a> {
                 if let Some(screen) = &mut self.screen {
                     screen.detect(&self.world, &mut self.ledger, &mut self.events);
                 }
+                clock.lap(&mut split.fates_s);
                 if self.events.len() >= EVENT_CHUNK {
                     or_stop!('run, self.flush_events(&run_dir));
+                    clock.lap(&mut split.output_s);
                 }
                 if step % GUARD_EVERY == 0 || step == scene.steps {
                     let escaped = self.screen.as_ref().and_then(|s| s.escaped()).map(str::to_string);
@@ -373,12 +386,14 @@ impl<'a> Runner<'a> {
                         break;
                     }
                 }
+                clock.lap(&mut split.other_s);
                 if diagnostics_every.is_some_and(|n| step % n == 0) {
                     or_stop!('run, self.write_diagnostics(&run_dir, step, t, &mut last_diag));
                 }
                 if states_every.is_some_and(|n| step % n == 0) {
                     or_stop!('run, self.write_states(&run_dir, t));
                 }
+                clock.lap(&mut split.output_s);
                 if step % PROGRESS_EVERY == 0 {
                     progress.update(self.snapshot(step));
                 }
@@ -390,9 +405,12 @@ impl<'a> Runner<'a> {
                     break;
                 }
                 if checkpoint_every.is_some_and(|n| step % n == 0) && step < scene.steps {
+                    clock.lap(&mut split.other_s);
                     or_stop!('run, self.checkpoint(&run_dir, step));
+                    clock.lap(&mut split.output_s);
                 }
             }
+            clock.lap(&mut split.other_s);
             or_stop!('run, self.flush_events(&run_dir));
         }
         if let Some(e) = &write_error {
@@ -400,6 +418,30 @@ impl<'a> Runner<'a> {
         }
         let steps_done = self.world.step_count();
         progress.finish(self.snapshot(steps_done));
+        let (w, b) = (self.world.stage_times(), world_before);
+        split.integrate_s = w.integrate - b.integrate;
+        split.neighbour_rebuild_s = w.rebuild - b.rebuild;
+        split.neighbour_rebuilds = self.world.neighbor_builds() - builds_before;
+        split.forced_rebuilds = w.forced_rebuilds - b.forced_rebuilds;
+        split.pair_contacts_s = w.pairs - b.pairs;
+        split.walls_and_kick_s = w.particles - b.particles;
+        split.rigid_bodies_s = w.bodies - b.bodies;
+        // the world's stages hold what the world's step does not time (its bookkeeping)
+        split.other_s += world_s - (w.integrate + w.rebuild + w.pairs + w.particles + w.bodies)
+            + (b.integrate + b.rebuild + b.pairs + b.particles + b.bodies);
+        // the batches of changes run inside the feeder's call
+        split.particle_changes_s = self.screen.as_ref().map_or(0.0, Screen::changes_s) - changes_before;
+        split.feeder_s -= split.particle_changes_s;
+        split.wall_time_s = split.integrate_s
+            + split.neighbour_rebuild_s
+            + split.pair_contacts_s
+            + split.walls_and_kick_s
+            + split.rigid_bodies_s
+            + split.feeder_s
+            + split.particle_changes_s
+            + split.fates_s
+            + split.output_s
+            + split.other_s;
 
         // the particles created in the last batch join the world, the terminated ones leave it
         if let Some(screen) = &mut self.screen {
@@ -439,6 +481,7 @@ impl<'a> Runner<'a> {
             sphere_steps: self.sphere_steps,
             mass_balance: balance,
             feed_streams: self.screen.as_ref().map(|s| s.feed_streams(steps_done as f64 * dt)).unwrap_or_default(),
+            step_split: Some(split),
         };
         for f in outcome.feed_streams.iter().filter(|f| f.behind()) {
             let template = f.template.as_ref().map(|t| format!(" ({t})")).unwrap_or_default();
@@ -640,4 +683,15 @@ fn smallest_radius(scene: &Scene) -> f64 {
     let feed = scene.feed.iter().flat_map(|f| f.classes.iter().map(sphere));
     let file = scene.particles.iter().map(|p| p.min_radius_m);
     feed.chain(file).fold(f64::INFINITY, f64::min)
+}
+
+/// A stopwatch read in laps: each lap's time is added to the stage it closes.
+struct Lap(Instant);
+
+impl Lap {
+    fn lap(&mut self, into: &mut f64) {
+        let now = Instant::now();
+        *into += (now - self.0).as_secs_f64();
+        self.0 = now;
+    }
 }

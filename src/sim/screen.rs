@@ -127,6 +127,7 @@ pub struct Screen {
     pending_add: Vec<(NewParticle, f64)>,
     gravity_deck: DVec3,
     pending_remove: Vec<u64>,
+    changes_s: f64,
     /// Indices of world particles near the feed box, and the neighbour build they belong to.
     near_box: Vec<usize>,
     /// `near_box` by cell of [`Screen::box_cell_m`] (deck frame, positions at the last refresh):
@@ -183,6 +184,7 @@ impl Screen {
             pending_add: Vec::new(),
             gravity_deck: frame.to_deck(world.config().gravity),
             pending_remove: Vec::new(),
+            changes_s: 0.0,
             near_box: Vec::new(),
             box_cells: HashMap::new(),
             // a new particle of radius r (a clump's: its bounding radius) tests the cells within
@@ -232,8 +234,16 @@ impl Screen {
             self.create(world, ledger, step, t, events);
         }
         if step % APPLY_EVERY == 0 {
+            let start = std::time::Instant::now();
             self.apply_changes(world, ledger, t);
+            self.changes_s += start.elapsed().as_secs_f64();
         }
+    }
+
+    /// Wall time spent putting created particles into the world and taking terminated ones
+    /// out, s (this process).
+    pub fn changes_s(&self) -> f64 {
+        self.changes_s
     }
 
     fn create(&mut self, world: &World, ledger: &mut Ledger, step: u64, t: f64, events: &mut Vec<Event>) {
@@ -290,6 +300,12 @@ impl Screen {
 
     /// Inserts the created particles into the world and removes the terminated ones.
     pub fn apply_changes(&mut self, world: &mut World, ledger: &mut Ledger, t: f64) {
+        if self.pending_remove.is_empty() && self.pending_add.is_empty() {
+            return;
+        }
+        // the feed box's index names particles by their index, and misses the ones joining
+        // now: it is rebuilt before the next particle is created
+        self.membership_builds = u64::MAX;
         if !self.pending_remove.is_empty() {
             world.remove_ids(&self.pending_remove);
             for id in self.pending_remove.drain(..) {
@@ -326,7 +342,7 @@ impl Screen {
     }
 
     /// Indices of the world's particles near the feed box; valid until the particles are
-    /// reordered (a neighbour rebuild) or removed (a batch of changes).
+    /// reordered (a neighbour rebuild) or added or removed (a batch of changes).
     fn refresh_box_membership(&mut self, world: &World) {
         // A particle moves well under this margin between two refreshes.
         let margin = DVec3::splat(2.0 * self.largest_radius_m + 0.02);

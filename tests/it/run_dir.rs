@@ -56,6 +56,7 @@ fn a_screen_run_writes_events_diagnostics_and_the_contract_manifest() {
         sphere_steps: 4000,
         mass_balance: balance,
         feed_streams: Vec::new(),
+        step_split: None,
     };
     let manifest = run.finish(outcome).unwrap();
     assert_eq!(manifest.tables["events"].rows, 10);
@@ -136,6 +137,7 @@ fn states_carry_only_the_columns_the_scene_asks_for() {
         sphere_steps: 3,
         mass_balance: MassBalance::default(),
         feed_streams: Vec::new(),
+        step_split: None,
     };
     run.finish(outcome).unwrap();
     let part = &parts(&dir.join("states"))[0];

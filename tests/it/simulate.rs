@@ -1,5 +1,6 @@
-//! `screenflow simulate`: a screen run accounts for every particle, the events are the same
-//! on one and two threads, an unstable run stops with exit 1 and keeps its files.
+//! `screenflow simulate`: a screen run accounts for every particle and for its wall time, the
+//! events are the same on one and two threads, an unstable run stops with exit 1 and keeps its
+//! files.
 
 use std::path::Path;
 
@@ -58,6 +59,30 @@ fn a_screen_run_accounts_for_every_particle() {
     assert!((fed_mass / b["fed_mass_kg"].as_f64().unwrap() - 1.0).abs() < 1e-12);
     // only the 6 mm class can pass 10 mm square holes (spheres of 12 mm cannot)
     assert_eq!(d["classes_passing"], 1);
+
+    // the step's split covers every step; particles fed and taken out force no neighbour
+    // rebuild (their pairs join the list, or leave it, between rebuilds)
+    let split = &m["step_split"];
+    assert_eq!(split["steps"], m["steps"]);
+    assert_eq!(split["forced_rebuilds"], 0, "{split}");
+    assert!(split["neighbour_rebuilds"].as_u64().unwrap() > 0);
+    let parts: f64 = [
+        "integrate_s",
+        "neighbour_rebuild_s",
+        "pair_contacts_s",
+        "walls_and_kick_s",
+        "rigid_bodies_s",
+        "feeder_s",
+        "particle_changes_s",
+        "fates_s",
+        "output_s",
+        "other_s",
+    ]
+    .iter()
+    .map(|k| split[k].as_f64().unwrap())
+    .sum();
+    let wall = split["wall_time_s"].as_f64().unwrap();
+    assert!((parts - wall).abs() <= 1e-9 * wall && wall <= m["wall_time_s"].as_f64().unwrap(), "{split}");
 }
 
 #[test]

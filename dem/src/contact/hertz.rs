@@ -29,7 +29,13 @@ pub struct NormalOut<T> {
 
 /// Hertz normal force for overlap `delta` > 0 and normal relative velocity `vn`.
 #[inline(always)]
-pub fn hertz_normal<T: Real, const CLAMP: bool>(c: &super::Coeffs<T>, r_eff: T, m_eff: T, delta: T, vn: T) -> NormalOut<T> {
+pub fn hertz_normal<T: Real, const CLAMP: bool>(
+    c: &super::Coeffs<T>,
+    r_eff: T,
+    m_eff: T,
+    delta: T,
+    vn: T,
+) -> NormalOut<T> {
     let sqrtval = (r_eff * delta).sqrt();
     let fn_elastic = c.y43 * sqrtval * delta;
     let gamma_n = c.damp * (c.y2 * sqrtval * m_eff).sqrt();

@@ -84,9 +84,7 @@ impl PairCoeffs {
     /// Derive the pair constants from two materials and their interaction.
     pub fn new(a: &Material, b: &Material, it: &Interaction) -> PairCoeffs {
         let comp = |m: &Material| (1.0 - m.poisson_ratio * m.poisson_ratio) / m.youngs_modulus;
-        let shear = |m: &Material| {
-            2.0 * (2.0 - m.poisson_ratio) * (1.0 + m.poisson_ratio) / m.youngs_modulus
-        };
+        let shear = |m: &Material| 2.0 * (2.0 - m.poisson_ratio) * (1.0 + m.poisson_ratio) / m.youngs_modulus;
         let y_eff = 1.0 / (comp(a) + comp(b));
         let g_eff = 1.0 / (shear(a) + shear(b));
         let beta = beta_from_restitution(it.restitution);
@@ -150,8 +148,7 @@ impl MaterialTable {
 
     fn update(&mut self, i: usize, j: usize) {
         let n = self.materials.len();
-        self.coeffs[i * n + j] =
-            PairCoeffs::new(&self.materials[i], &self.materials[j], &self.interactions[i * n + j]);
+        self.coeffs[i * n + j] = PairCoeffs::new(&self.materials[i], &self.materials[j], &self.interactions[i * n + j]);
     }
 
     /// Number of materials.

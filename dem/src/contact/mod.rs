@@ -164,7 +164,18 @@ pub fn wall_contact<const FRIC: bool, const ROLL: u8, const CLAMP: bool>(
     roll: &mut DVec3,
 ) -> (DVec3, DVec3) {
     let (mut sh, mut ro) = (V3::from_d(*shear), V3::from_d(*roll));
-    let (f, t) = wall_contact_lanes::<f64, FRIC, ROLL, CLAMP>(&Coeffs::of(c), V3::from_d(n), delta, radius, mass, V3::from_d(vr), V3::from_d(w), dt, &mut sh, &mut ro);
+    let (f, t) = wall_contact_lanes::<f64, FRIC, ROLL, CLAMP>(
+        &Coeffs::of(c),
+        V3::from_d(n),
+        delta,
+        radius,
+        mass,
+        V3::from_d(vr),
+        V3::from_d(w),
+        dt,
+        &mut sh,
+        &mut ro,
+    );
     *shear = sh.to_d();
     *roll = ro.to_d();
     (f.to_d(), t.to_d())

@@ -18,7 +18,16 @@ use super::lanes::{Real, V3};
 /// Rolling torque M (to be subtracted from particle i, added to j); updates `hist`.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub fn epsd2_torque<T: Real>(mu_r: T, kt: T, r_roll: T, fn_total: T, omega_rel: V3<T>, en: V3<T>, dt: T, hist: &mut V3<T>) -> V3<T> {
+pub fn epsd2_torque<T: Real>(
+    mu_r: T,
+    kt: T,
+    r_roll: T,
+    fn_total: T,
+    omega_rel: V3<T>,
+    en: V3<T>,
+    dt: T,
+    hist: &mut V3<T>,
+) -> V3<T> {
     let wt = omega_rel - en.scale(omega_rel.dot(en));
     let kr = kt * r_roll * r_roll;
     let m = *hist + wt.scale(kr * dt);

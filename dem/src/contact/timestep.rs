@@ -53,7 +53,13 @@ pub struct Stability {
 /// Stability figures for time step `dt`, smallest particle radius `r_min`, largest relative
 /// speed `v_max`, over all particle materials `particle_materials` of `table` (every material of
 /// the table is considered as a possible wall).
-pub fn stability(table: &super::MaterialTable, particle_materials: &[u16], r_min: f64, v_max: f64, dt: f64) -> Stability {
+pub fn stability(
+    table: &super::MaterialTable,
+    particle_materials: &[u16],
+    r_min: f64,
+    v_max: f64,
+    dt: f64,
+) -> Stability {
     let mut tr = f64::INFINITY;
     let mut tc = f64::INFINITY;
     for &a in particle_materials {

@@ -49,7 +49,15 @@ pub fn initial_integrate(
 
 /// Second half kick of one particle.
 #[inline(always)]
-pub fn final_integrate(dt: f64, vel: &mut DVec3, omega: &mut DVec3, force: DVec3, torque: DVec3, inv_mass: f64, inv_inertia: f64) {
+pub fn final_integrate(
+    dt: f64,
+    vel: &mut DVec3,
+    omega: &mut DVec3,
+    force: DVec3,
+    torque: DVec3,
+    inv_mass: f64,
+    inv_inertia: f64,
+) {
     let half = 0.5 * dt;
     *vel += force * (half * inv_mass);
     *omega += torque * (half * inv_inertia);

@@ -211,7 +211,8 @@ impl MultiLevelGrid {
                 for iy in lo[1]..=hi[1] {
                     let (cy, sy) = if g.periodic[1] { (iy.rem_euclid(g.n[1]), iy.div_euclid(g.n[1])) } else { (iy, 0) };
                     for ix in lo[0]..=hi[0] {
-                        let (cx, sx) = if g.periodic[0] { (ix.rem_euclid(g.n[0]), ix.div_euclid(g.n[0])) } else { (ix, 0) };
+                        let (cx, sx) =
+                            if g.periodic[0] { (ix.rem_euclid(g.n[0]), ix.div_euclid(g.n[0])) } else { (ix, 0) };
                         // q's image sits at x_q + s L, so d = x_p − x_q − s L: shift = −s.
                         let code = ((1 - sx) + 3 * (1 - sy)) as u8;
                         let c = ((cz * g.n[1] + cy) * g.n[0] + cx) as usize;

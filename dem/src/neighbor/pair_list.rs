@@ -10,6 +10,7 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use super::{Blocks, MultiLevelGrid, Periodicity, Units};
+use crate::body::NO_BODY;
 
 /// One listed pair (12 bytes: what the per-step distance test streams).
 /// `d = x[a] − x[b] + shift[shift_code]`.
@@ -106,7 +107,14 @@ impl PairList {
     /// misses no pair: two members within `r_i + r_j + skin` have centres within
     /// `R_u + R_v + skin` (triangle inequality), and a body is binned once instead of once
     /// per sub-sphere, with no same-body candidates to reject.
-    pub fn build(&mut self, grid: &MultiLevelGrid, inp: &BuildInput<'_>, skin: f64, per: &Periodicity, blocks: &Blocks) {
+    pub fn build(
+        &mut self,
+        grid: &MultiLevelGrid,
+        inp: &BuildInput<'_>,
+        skin: f64,
+        per: &Periodicity,
+        blocks: &Blocks,
+    ) {
         if let Some(units) = inp.units {
             self.build_units(inp, units, skin, per);
         } else {
@@ -228,6 +236,86 @@ impl PairList {
         self.roll.resize(self.pairs.len(), DVec3::ZERO);
         self.has_hist.clear();
         self.has_hist.resize(self.pairs.len(), 0);
+    }
+
+    /// Appends to the far group (the last group, run by one thread after the others) the pairs
+    /// of particles `new`, just added at the end, with every earlier particle within
+    /// `R_p + R_q + skin` of the positions in `inp.pos`: the build positions, the new particles'
+    /// own being where they were added. So the list stays complete until the next rebuild by
+    /// the usual argument (no particle moves more than skin/2 from its build position). A
+    /// brute-force search (a few particles at a time, between rebuilds). Spheres of one body
+    /// (`body`, [`NO_BODY`] for a free sphere) are never paired.
+    pub fn add_to_far_group(
+        &mut self,
+        inp: &BuildInput<'_>,
+        new: std::ops::Range<usize>,
+        skin: f64,
+        per: &Periodicity,
+        body: &[u32],
+    ) {
+        let shifts = per.shift_table();
+        let span = |periodic: bool| if periodic { -1i32..=1 } else { 0..=0 };
+        let codes: Vec<u8> = span(per.y.is_some())
+            .flat_map(|sy| span(per.x.is_some()).map(move |sx| ((sx + 1) + 3 * (sy + 1)) as u8))
+            .collect();
+        for p in new {
+            let (xp, rp) = (inp.pos[p], inp.radius[p]);
+            for q in 0..p {
+                if body[p] != NO_BODY && body[p] == body[q] {
+                    continue;
+                }
+                for &code in &codes {
+                    let d = xp - inp.pos[q] + shifts[code as usize];
+                    let cut = rp + inp.radius[q] + skin;
+                    if d.length_squared() < cut * cut {
+                        let (pair, c) = Self::pair(inp, p, q, code);
+                        self.pairs.push(pair);
+                        self.consts.push(c);
+                        self.shear.push(DVec3::ZERO);
+                        self.roll.push(DVec3::ZERO);
+                        self.has_hist.push(0);
+                        *self.group_start.last_mut().expect("a built list has its groups") += 1;
+                    }
+                }
+            }
+        }
+    }
+
+    /// Drops the pairs of removed particles and renumbers the others (`map`: old index to new,
+    /// `u32::MAX` for a removed one); the order of the pairs and their groups are kept.
+    pub fn drop_removed(&mut self, map: &[u32]) {
+        let mut w = 0;
+        let mut start = 0;
+        for g in 0..self.group_start.len() - 1 {
+            let end = self.group_start[g + 1];
+            self.group_start[g] = w;
+            for k in start..end {
+                let p = self.pairs[k];
+                let (a, b) = (map[p.a as usize], map[p.b as usize]);
+                if a == u32::MAX || b == u32::MAX {
+                    continue;
+                }
+                self.pairs[w] = Pair { a, b, shift: p.shift };
+                self.consts[w] = self.consts[k];
+                self.shear[w] = self.shear[k];
+                self.roll[w] = self.roll[k];
+                self.has_hist[w] = self.has_hist[k];
+                w += 1;
+            }
+            start = end;
+        }
+        *self.group_start.last_mut().expect("a built list has its groups") = w;
+        self.pairs.truncate(w);
+        self.consts.truncate(w);
+        self.shear.truncate(w);
+        self.roll.truncate(w);
+        self.has_hist.truncate(w);
+    }
+
+    /// Pairs in the far group (the last).
+    pub fn far_pairs(&self) -> usize {
+        let n = self.group_start.len();
+        if n < 2 { 0 } else { self.group_start[n - 1] - self.group_start[n - 2] }
     }
 
     /// Pairs with a non-zero history, in the current numbering.

@@ -50,7 +50,9 @@ impl Units {
     /// Gather the units and bin them.
     pub fn gather(&mut self, b: &BodyUnits<'_>, skin: f64, per: &Periodicity) {
         let image = |x: DVec3, c: DVec3| -> [i8; 2] {
-            let k = |axis: Option<(f64, f64)>, d: f64| axis.map_or(0, |(lo, hi)| (d / (hi - lo)).round().clamp(-9.0, 9.0) as i8);
+            let k = |axis: Option<(f64, f64)>, d: f64| {
+                axis.map_or(0, |(lo, hi)| (d / (hi - lo)).round().clamp(-9.0, 9.0) as i8)
+            };
             let d = x - c;
             [k(per.x, d.x), k(per.y, d.y)]
         };

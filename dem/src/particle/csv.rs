@@ -74,9 +74,8 @@ pub fn parse_particles_csv(text: &str, file: &Path, material: u16) -> Result<Vec
     let find = |name: &str| names.iter().position(|n| *n == name);
     let mut req = [0usize; 5];
     for (k, name) in REQUIRED.iter().enumerate() {
-        req[k] = find(name).ok_or_else(|| {
-            err(header.0, Some(name), format!("missing required column; header has {:?}", names))
-        })?;
+        req[k] = find(name)
+            .ok_or_else(|| err(header.0, Some(name), format!("missing required column; header has {:?}", names)))?;
     }
     let opt: Vec<Option<usize>> = OPTIONAL.iter().map(|n| find(n)).collect();
     for (k, n) in names.iter().enumerate() {
@@ -98,9 +97,9 @@ pub fn parse_particles_csv(text: &str, file: &Path, material: u16) -> Result<Vec
             return Err(err(line, None, format!("expected {} fields, found {}", names.len(), fields.len())));
         }
         let num = |col: usize| -> Result<f64, CsvError> {
-            let v: f64 = fields[col].parse().map_err(|_| {
-                err(line, Some(names[col]), format!("expected a number, found `{}`", fields[col]))
-            })?;
+            let v: f64 = fields[col]
+                .parse()
+                .map_err(|_| err(line, Some(names[col]), format!("expected a number, found `{}`", fields[col])))?;
             if !v.is_finite() {
                 return Err(err(line, Some(names[col]), format!("expected a finite number, found `{}`", fields[col])));
             }

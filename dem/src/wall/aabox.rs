@@ -33,7 +33,13 @@ impl WallGeometry for AaBox {
                 n[axis] = 1.0;
                 let mut p = c;
                 p[axis] = self.lo[axis];
-                out.push(WallContact { feature: 2 * axis as u64, normal: n, overlap: radius - lo, point: p, velocity: DVec3::ZERO });
+                out.push(WallContact {
+                    feature: 2 * axis as u64,
+                    normal: n,
+                    overlap: radius - lo,
+                    point: p,
+                    velocity: DVec3::ZERO,
+                });
             }
             let hi = self.hi[axis] - c[axis];
             if radius - hi > 0.0 {
@@ -41,7 +47,13 @@ impl WallGeometry for AaBox {
                 n[axis] = -1.0;
                 let mut p = c;
                 p[axis] = self.hi[axis];
-                out.push(WallContact { feature: 2 * axis as u64 + 1, normal: n, overlap: radius - hi, point: p, velocity: DVec3::ZERO });
+                out.push(WallContact {
+                    feature: 2 * axis as u64 + 1,
+                    normal: n,
+                    overlap: radius - hi,
+                    point: p,
+                    velocity: DVec3::ZERO,
+                });
             }
         }
     }

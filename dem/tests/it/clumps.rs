@@ -409,8 +409,14 @@ fn bodies_follow_their_spheres_in_memory() {
     for k in 0..b.len() {
         let m = b.members(k);
         assert!(m.windows(2).all(|p| p[1] == p[0] + 1), "body {k}: spheres {m:?} not consecutive");
-        assert!(m.iter().all(|&i| w.particles().body_indices()[i as usize] == k as u32), "body {k}: its spheres name another body");
-        assert!(m.iter().all(|&i| w.particles().ids()[i as usize] == b.ids()[k]), "body {k}: its spheres carry another id");
+        assert!(
+            m.iter().all(|&i| w.particles().body_indices()[i as usize] == k as u32),
+            "body {k}: its spheres name another body"
+        );
+        assert!(
+            m.iter().all(|&i| w.particles().ids()[i as usize] == b.ids()[k]),
+            "body {k}: its spheres carry another id"
+        );
     }
     assert!(first.windows(2).all(|p| p[0] < p[1]), "bodies not in the order of their spheres");
     let after: std::collections::BTreeSet<u64> = b.ids().iter().copied().collect();

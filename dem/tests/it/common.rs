@@ -1,6 +1,6 @@
 //! Shared set-ups for the physics tests.
 
-use dem::contact::timestep::{hertz_impact, HertzImpact};
+use dem::contact::timestep::{HertzImpact, hertz_impact};
 use dem::*;
 
 pub const E_STUDY: f64 = 5e7;
@@ -60,8 +60,22 @@ pub fn head_on(tab: MaterialTable, r1: f64, r2: f64, v: f64, dt: f64, limit_forc
     let v1 = -v * m2 / (m1 + m2);
     let v2 = v * m1 / (m1 + m2);
     let gap = 1e-12;
-    w.add_particle(ParticleInit { id: 1, position: DVec3::new(r1 + r2 + gap, 0.0, 0.0), velocity: DVec3::new(v1, 0.0, 0.0), omega: DVec3::ZERO, radius: r1, material: 0 });
-    w.add_particle(ParticleInit { id: 2, position: DVec3::ZERO, velocity: DVec3::new(v2, 0.0, 0.0), omega: DVec3::ZERO, radius: r2, material: 0 });
+    w.add_particle(ParticleInit {
+        id: 1,
+        position: DVec3::new(r1 + r2 + gap, 0.0, 0.0),
+        velocity: DVec3::new(v1, 0.0, 0.0),
+        omega: DVec3::ZERO,
+        radius: r1,
+        material: 0,
+    });
+    w.add_particle(ParticleInit {
+        id: 2,
+        position: DVec3::ZERO,
+        velocity: DVec3::new(v2, 0.0, 0.0),
+        omega: DVec3::ZERO,
+        radius: r2,
+        material: 0,
+    });
     let (mut touched, mut dmax, mut fmax, mut csteps) = (false, 0.0f64, 0.0f64, 0u64);
     for n in 1..10_000_000u64 {
         w.step();
@@ -77,7 +91,13 @@ pub fn head_on(tab: MaterialTable, r1: f64, r2: f64, v: f64, dt: f64, limit_forc
             fmax = fmax.max(p.forces()[i1].length());
         } else if touched {
             let vrel = p.velocities()[i1].x - p.velocities()[i2].x;
-            return Impact { e_out: vrel / v, steps: n, delta_max: dmax, force_max: fmax, contact_time: csteps as f64 * dt };
+            return Impact {
+                e_out: vrel / v,
+                steps: n,
+                delta_max: dmax,
+                force_max: fmax,
+                contact_time: csteps as f64 * dt,
+            };
         }
     }
     panic!("no separation");
@@ -90,7 +110,14 @@ pub fn on_wall(tab: MaterialTable, r: f64, v: f64, dt: f64) -> Impact {
     c.skin = 0.5 * r;
     let mut w = World::new(c, tab);
     w.add_wall(Wall::new(WallShape::Plane(Plane::floor(0.0)), 1));
-    w.add_particle(ParticleInit { id: 1, position: DVec3::new(0.0, 0.0, r + 1e-12), velocity: DVec3::new(0.0, 0.0, -v), omega: DVec3::ZERO, radius: r, material: 0 });
+    w.add_particle(ParticleInit {
+        id: 1,
+        position: DVec3::new(0.0, 0.0, r + 1e-12),
+        velocity: DVec3::new(0.0, 0.0, -v),
+        omega: DVec3::ZERO,
+        radius: r,
+        material: 0,
+    });
     let (mut touched, mut dmax, mut fmax, mut csteps) = (false, 0.0f64, 0.0f64, 0u64);
     for n in 1..10_000_000u64 {
         w.step();
@@ -102,7 +129,13 @@ pub fn on_wall(tab: MaterialTable, r: f64, v: f64, dt: f64) -> Impact {
             dmax = dmax.max(delta);
             fmax = fmax.max(p.forces()[0].length());
         } else if touched {
-            return Impact { e_out: p.velocities()[0].z / v, steps: n, delta_max: dmax, force_max: fmax, contact_time: csteps as f64 * dt };
+            return Impact {
+                e_out: p.velocities()[0].z / v,
+                steps: n,
+                delta_max: dmax,
+                force_max: fmax,
+                contact_time: csteps as f64 * dt,
+            };
         }
     }
     panic!("no separation");

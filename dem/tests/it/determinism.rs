@@ -41,7 +41,14 @@ fn bed_full(rolling: RollingModel, simd: bool, exclusive: bool) -> World {
                 let x = DVec3::new((i as f64 + 0.5) * s, (j as f64 + 0.5) * s, 2.2e-3 + k as f64 * s);
                 let v = DVec3::new(rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5) * 0.2;
                 let om = DVec3::new(rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5) * 50.0;
-                w.add_particle(ParticleInit { id: 100_000 - id, position: x, velocity: v, omega: om, radius: r, material: 0 });
+                w.add_particle(ParticleInit {
+                    id: 100_000 - id,
+                    position: x,
+                    velocity: v,
+                    omega: om,
+                    radius: r,
+                    material: 0,
+                });
             }
         }
     }
@@ -78,14 +85,20 @@ fn thread_count_determinism_dense_bed() {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
         let both: Vec<Vec<u64>> = pool.install(|| {
             use rayon::prelude::*;
-            (0..2).into_par_iter().map(|_| {
-                let mut w = bed_full(rolling, true, false);
-                w.run(steps);
-                state_bits(&w)
-            }).collect()
+            (0..2)
+                .into_par_iter()
+                .map(|_| {
+                    let mut w = bed_full(rolling, true, false);
+                    w.run(steps);
+                    state_bits(&w)
+                })
+                .collect()
         });
         assert!(both.iter().all(|s| *s == a), "{rolling:?}: work-stealing variant differs");
-        assert!(pairs > 16_384 && n > 4096, "bed too small to exercise the parallel paths: {pairs} pairs, {n} particles");
+        assert!(
+            pairs > 16_384 && n > 4096,
+            "bed too small to exercise the parallel paths: {pairs} pairs, {n} particles"
+        );
         assert!(builds > 3, "no neighbour rebuilds happened ({builds})");
         assert_eq!(builds, builds2);
         assert!(a == b, "{rolling:?}: 1 and 2 threads differ");

@@ -44,8 +44,22 @@ fn oblique_frictional_impact_conserves_angular_momentum() {
         c.model.rolling = rolling;
         let mut w = World::new(c, table1(m, 0.3, 0.5, 0.05));
         let (r1, r2) = (1.4e-3, 2.5e-3);
-        w.add_particle(ParticleInit { id: 1, position: DVec3::new(0.0, 0.0, 0.0), velocity: DVec3::new(1.0, 0.3, -0.2), omega: DVec3::new(50.0, -20.0, 300.0), radius: r1, material: 0 });
-        w.add_particle(ParticleInit { id: 2, position: DVec3::new(r1 + r2 + 1e-6, 1.5e-3, 0.4e-3), velocity: DVec3::new(-0.5, 0.0, 0.1), omega: DVec3::new(-10.0, 80.0, 0.0), radius: r2, material: 0 });
+        w.add_particle(ParticleInit {
+            id: 1,
+            position: DVec3::new(0.0, 0.0, 0.0),
+            velocity: DVec3::new(1.0, 0.3, -0.2),
+            omega: DVec3::new(50.0, -20.0, 300.0),
+            radius: r1,
+            material: 0,
+        });
+        w.add_particle(ParticleInit {
+            id: 2,
+            position: DVec3::new(r1 + r2 + 1e-6, 1.5e-3, 0.4e-3),
+            velocity: DVec3::new(-0.5, 0.0, 0.1),
+            omega: DVec3::new(-10.0, 80.0, 0.0),
+            radius: r2,
+            material: 0,
+        });
         let l0 = angular_momentum(&w);
         let p0: DVec3 = (0..2).map(|i| w.particles().velocities()[i] * w.particles().masses()[i]).sum();
         let scale = sphere_mass(r1, RHO) * 1.0 * r2;
@@ -104,7 +118,14 @@ fn incline_stick_and_slide() {
 fn sliding_sphere_starts_rolling() {
     let mut w = floor_world(5e-6, DVec3::new(0.0, 0.0, -G), 0.3, 0.5, 0.0, RollingModel::None);
     let dz = d_static(&w, R, G);
-    w.add_particle(ParticleInit { id: 1, position: DVec3::new(0.0, 0.0, R - dz), velocity: DVec3::X, omega: DVec3::ZERO, radius: R, material: 0 });
+    w.add_particle(ParticleInit {
+        id: 1,
+        position: DVec3::new(0.0, 0.0, R - dz),
+        velocity: DVec3::X,
+        omega: DVec3::ZERO,
+        radius: R,
+        material: 0,
+    });
     let t_star = 2.0 / (7.0 * 0.5 * G);
     let mut t_roll = None;
     while w.time() < 0.12 {
@@ -135,7 +156,14 @@ fn rolling_friction_cdt_and_epsd2() {
     for model in [RollingModel::Cdt, RollingModel::Epsd2] {
         let mut w = floor_world(5e-6, DVec3::new(0.0, 0.0, -G), 0.3, 0.5, 0.01, model);
         let dz = d_static(&w, R, G);
-        w.add_particle(ParticleInit { id: 1, position: DVec3::new(0.0, 0.0, R - dz), velocity: DVec3::new(v0, 0.0, 0.0), omega: DVec3::new(0.0, v0 / (R - dz / 2.0), 0.0), radius: R, material: 0 });
+        w.add_particle(ParticleInit {
+            id: 1,
+            position: DVec3::new(0.0, 0.0, R - dz),
+            velocity: DVec3::new(v0, 0.0, 0.0),
+            omega: DVec3::new(0.0, v0 / (R - dz / 2.0), 0.0),
+            radius: R,
+            material: 0,
+        });
         w.run(20_000); // 0.1 s
         let v1 = w.particles().velocities()[0].x;
         w.run(40_000); // to 0.3 s
@@ -163,7 +191,9 @@ fn rolling_friction_cdt_and_epsd2() {
         let v = w.particles().velocities()[0].length();
         eprintln!("{model:?}: at rest |ω| max {wmax:e} (bound {jitter:e}), sign flips {flips}, v {v:e}");
         match model {
-            RollingModel::Cdt => assert!(wmax <= 1.01 * jitter && flips > 1000, "CDT: |ω| {wmax} > {jitter} or no chatter ({flips})"),
+            RollingModel::Cdt => {
+                assert!(wmax <= 1.01 * jitter && flips > 1000, "CDT: |ω| {wmax} > {jitter} or no chatter ({flips})")
+            }
             // EPSD2: a decaying elastic oscillation (a few hundred sign changes over 20000 steps,
             // not one per step) at round-off amplitude
             _ => assert!(wmax < 1e-9 * jitter && flips < 1000 && v < 1e-12, "EPSD2: |ω| {wmax}, {flips} flips, v {v}"),

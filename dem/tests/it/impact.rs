@@ -62,7 +62,12 @@ fn hertz_elastic_impact_soft_high_speed() {
         let imp = head_on(tab, R, R, v, dt, false);
         assert!(rel(imp.delta_max, h.delta_max) < 0.01, "v {v}: δ_max {} vs {}", imp.delta_max, h.delta_max);
         assert!(rel(imp.force_max, h.force_max) < 0.015, "v {v}: F_max {} vs {}", imp.force_max, h.force_max);
-        assert!((imp.contact_time - h.contact_time).abs() < dt + 0.005 * h.contact_time, "v {v}: t_c {} vs {}", imp.contact_time, h.contact_time);
+        assert!(
+            (imp.contact_time - h.contact_time).abs() < dt + 0.005 * h.contact_time,
+            "v {v}: t_c {} vs {}",
+            imp.contact_time,
+            h.contact_time
+        );
         assert!((imp.e_out - 1.0).abs() < 1e-3, "v {v}: e_out {}", imp.e_out);
         if v == 1.0 {
             assert!((imp.force_max - 0.39).abs() < 0.005, "F_max {}", imp.force_max);
@@ -88,7 +93,12 @@ fn hertz_damped_impact_matches_liggghts_order_reference() {
         // contact time ≈ 1.196 elastic t_c (§4.0), within 1 step + 1 %
         let tc = hertz_pair(&study(1.0), R, R, v).contact_time;
         // (± 2 steps: contact steps are counted at step ends, and the damped end is slow)
-        assert!((imp.contact_time - 1.196 * tc).abs() < 2.0 * dt + 0.01 * tc, "v {v}: {} vs {}", imp.contact_time, 1.196 * tc);
+        assert!(
+            (imp.contact_time - 1.196 * tc).abs() < 2.0 * dt + 0.01 * tc,
+            "v {v}: {} vs {}",
+            imp.contact_time,
+            1.196 * tc
+        );
         let el = head_on(study(1.0), R, R, v, dt, false);
         assert!(el.e_out > 0.9998 && el.e_out < 1.0006, "elastic v {v}: {}", el.e_out);
     }
@@ -133,8 +143,22 @@ fn energy_conserved_through_elastic_contact() {
         let mut c = cfg(dt, DVec3::ZERO);
         c.skin = 5e-4;
         let mut w = World::new(c, tab);
-        w.add_particle(ParticleInit { id: 1, position: DVec3::new(2.0 * R + 1e-9, 0.0, 0.0), velocity: DVec3::new(-0.5, 0.0, 0.0), omega: DVec3::ZERO, radius: R, material: 0 });
-        w.add_particle(ParticleInit { id: 2, position: DVec3::ZERO, velocity: DVec3::new(0.5, 0.0, 0.0), omega: DVec3::ZERO, radius: R, material: 0 });
+        w.add_particle(ParticleInit {
+            id: 1,
+            position: DVec3::new(2.0 * R + 1e-9, 0.0, 0.0),
+            velocity: DVec3::new(-0.5, 0.0, 0.0),
+            omega: DVec3::ZERO,
+            radius: R,
+            material: 0,
+        });
+        w.add_particle(ParticleInit {
+            id: 2,
+            position: DVec3::ZERO,
+            velocity: DVec3::new(0.5, 0.0, 0.0),
+            omega: DVec3::ZERO,
+            radius: R,
+            material: 0,
+        });
         let e0 = w.kinetic_energy();
         let mut dev = 0.0f64;
         let mut touched = false;
@@ -188,9 +212,19 @@ fn restitution_and_peak_force_converge_in_dt() {
     let mut series: Vec<(&str, Vec<(f64, f64)>, f64, f64)> = Vec::new();
     let col = |f: &dyn Fn(f64) -> f64| dts.iter().map(|&dt| (dt, f(dt))).collect::<Vec<_>>();
     series.push(("pair e_out, e = 1", col(&|dt| head_on(study(1.0), R, R, 1.0, dt, false).e_out - 1.0), 1.7, 9.0));
-    series.push(("pair F_max, e = 1", col(&|dt| head_on(study(1.0), R, R, 1.0, dt, false).force_max / h.force_max - 1.0), 1.7, 9.0));
+    series.push((
+        "pair F_max, e = 1",
+        col(&|dt| head_on(study(1.0), R, R, 1.0, dt, false).force_max / h.force_max - 1.0),
+        1.7,
+        9.0,
+    ));
     series.push(("wall e_out, e = 1", col(&|dt| on_wall(wt(1.0), R, 1.0, dt).e_out - 1.0), 1.7, 9.0));
-    series.push(("wall F_max, e = 1", col(&|dt| on_wall(wt(1.0), R, 1.0, dt).force_max / hw.force_max - 1.0), 1.7, 9.0));
+    series.push((
+        "wall F_max, e = 1",
+        col(&|dt| on_wall(wt(1.0), R, 1.0, dt).force_max / hw.force_max - 1.0),
+        1.7,
+        9.0,
+    ));
     series.push(("pair e_out, e = 0.3", col(&|dt| head_on(study(0.3), R, R, 1.0, dt, false).e_out - 0.3), 0.7, 1.5));
     series.push(("wall e_out, e = 0.3", col(&|dt| on_wall(wt(0.3), R, 1.0, dt).e_out - 0.3), 0.7, 1.5));
     for (name, e, lo, hi) in &series {
@@ -206,7 +240,9 @@ fn restitution_and_peak_force_converge_in_dt() {
 /// tolerance 0.2 % on F and δ (covers the printed digits), t_c within one step + 0.3 %.
 #[test]
 fn chung_ooi_1_elastic_sphere_sphere() {
-    for &(e, nu, rho, f, d, t) in &[(4.8e10, 0.20, 2800.0, 10.70e3, 274.1e-6, 40.3e-6), (2.0e10, 0.25, 2500.0, 7.11e3, 368.3e-6, 54.2e-6)] {
+    for &(e, nu, rho, f, d, t) in
+        &[(4.8e10, 0.20, 2800.0, 10.70e3, 274.1e-6, 40.3e-6), (2.0e10, 0.25, 2500.0, 7.11e3, 368.3e-6, 54.2e-6)]
+    {
         let tab = table1(material(e, nu, rho), 1.0, 0.0, 0.0);
         let dt = t / 200.0;
         let imp = head_on(tab, 0.01, 0.01, 20.0, dt, false);
@@ -231,7 +267,12 @@ fn chung_ooi_3_restitution_sphere_wall() {
             let tab = table_wall(sp, wl, e, 0.0, 0.0);
             let h = hertz_impact(tab.pair(0, 1).y_eff, 2.5e-3, sphere_mass(2.5e-3, rho), 3.9);
             let imp = on_wall(tab, 2.5e-3, 3.9, h.contact_time / 100.0);
-            assert!((imp.e_out - e).abs() < 0.25 / imp.steps as f64, "E {e_mod}, e {e}: {} ({} steps)", imp.e_out, imp.steps);
+            assert!(
+                (imp.e_out - e).abs() < 0.25 / imp.steps as f64,
+                "E {e_mod}, e {e}: {} ({} steps)",
+                imp.e_out,
+                imp.steps
+            );
         }
     }
 }

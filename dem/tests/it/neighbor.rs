@@ -26,7 +26,13 @@ fn pair_list_finds_every_contact_at_ten_to_one() {
     let mut w = World::new(c, table1(material(E_STUDY, NU_STUDY, RHO), 0.3, 0.5, 0.0));
     let mut ps = Vec::new();
     for id in 0..3000u64 {
-        let r = if id % 50 == 0 { 7e-3 } else if id % 7 == 0 { 2.5e-3 } else { 0.7e-3 };
+        let r = if id % 50 == 0 {
+            7e-3
+        } else if id % 7 == 0 {
+            2.5e-3
+        } else {
+            0.7e-3
+        };
         let x = DVec3::new(rng.next() * lx, rng.next() * ly, rng.next() * 0.03);
         ps.push(ParticleInit::at_rest(id * 3 + 1, x, r, 0));
     }
@@ -136,7 +142,14 @@ fn history_follows_particles_through_removal_and_rebuild() {
         w.add_wall(Wall::new(WallShape::Plane(Plane::floor(0.0)), 1));
         let r = 1.4e-3;
         for k in 0..5u64 {
-            w.add_particle(ParticleInit { id: 10 + k, position: DVec3::new(2.0 * r * k as f64 * 0.999, 0.0, r * 0.999), velocity: DVec3::new(0.0, 0.05 * k as f64, 0.0), omega: DVec3::ZERO, radius: r, material: 0 });
+            w.add_particle(ParticleInit {
+                id: 10 + k,
+                position: DVec3::new(2.0 * r * k as f64 * 0.999, 0.0, r * 0.999),
+                velocity: DVec3::new(0.0, 0.05 * k as f64, 0.0),
+                omega: DVec3::ZERO,
+                radius: r,
+                material: 0,
+            });
         }
         w.run(20);
         w
@@ -144,14 +157,16 @@ fn history_follows_particles_through_removal_and_rebuild() {
     let mut w = make();
     let h12 = w.pair_history(10, 11).expect("pair (10, 11) listed").0;
     assert!(h12 != DVec3::ZERO, "no tangential history to carry");
-    let wall_before: Vec<_> = w.wall_contacts().iter().map(|s| (w.particles().ids()[s.particle as usize], s.shear)).collect();
+    let wall_before: Vec<_> =
+        w.wall_contacts().iter().map(|s| (w.particles().ids()[s.particle as usize], s.shear)).collect();
     assert_eq!(w.remove_ids(&[12]), 1);
     // the guard and the statistics work on a stale list too
     assert!(w.check(&GuardLimits::default()).is_ok());
     let _ = w.contact_stats();
     assert_eq!(w.particles().ids().to_vec(), vec![10, 11, 13, 14]);
     assert_eq!(w.pair_history(10, 11).unwrap().0, h12);
-    let wall_after: Vec<_> = w.wall_contacts().iter().map(|s| (w.particles().ids()[s.particle as usize], s.shear)).collect();
+    let wall_after: Vec<_> =
+        w.wall_contacts().iter().map(|s| (w.particles().ids()[s.particle as usize], s.shear)).collect();
     let expect: Vec<_> = wall_before.into_iter().filter(|(id, _)| *id != 12).collect();
     assert_eq!(wall_after, expect);
     w.rebuild();
@@ -161,7 +176,15 @@ fn history_follows_particles_through_removal_and_rebuild() {
     w2.remove_ids(&[12]);
     w.run(300);
     w2.run(300);
-    let bits = |w: &World| w.particles().positions().iter().chain(w.particles().velocities()).flat_map(|v| v.to_array()).map(f64::to_bits).collect::<Vec<_>>();
+    let bits = |w: &World| {
+        w.particles()
+            .positions()
+            .iter()
+            .chain(w.particles().velocities())
+            .flat_map(|v| v.to_array())
+            .map(f64::to_bits)
+            .collect::<Vec<_>>()
+    };
     assert_eq!(bits(&w), bits(&w2));
 }
 
@@ -169,10 +192,17 @@ fn history_follows_particles_through_removal_and_rebuild() {
 #[test]
 fn particle_csv_errors_name_file_line_column() {
     let f = std::path::Path::new("bed.csv");
-    let ok = dem::particle::csv::parse_particles_csv("id,x_m,y_m,z_m,radius_m\n1,0,0,0.1,0.002\n2,0.01,0,0.1,0.002\n", f, 0).unwrap();
+    let ok =
+        dem::particle::csv::parse_particles_csv("id,x_m,y_m,z_m,radius_m\n1,0,0,0.1,0.002\n2,0.01,0,0.1,0.002\n", f, 0)
+            .unwrap();
     assert_eq!(ok.len(), 2);
     assert_eq!(ok[1].velocity, DVec3::ZERO);
-    let e = dem::particle::csv::parse_particles_csv("id,x_m,y_m,z_m,radius_m,vx_m_s\n1,0,0,0.1,0.002,0\n2,0.01,abc,0.1,0.002,0\n", f, 0).unwrap_err();
+    let e = dem::particle::csv::parse_particles_csv(
+        "id,x_m,y_m,z_m,radius_m,vx_m_s\n1,0,0,0.1,0.002,0\n2,0.01,abc,0.1,0.002,0\n",
+        f,
+        0,
+    )
+    .unwrap_err();
     assert_eq!((e.line, e.column.as_deref()), (3, Some("y_m")));
     assert_eq!(e.to_string(), "bed.csv:3: column `y_m`: expected a number, found `abc`");
     let e = dem::particle::csv::parse_particles_csv("id,x_m,y_m,radius_m\n", f, 0).unwrap_err();
@@ -190,7 +220,14 @@ fn guard_reports_first_bad_particle() {
     let r = 1e-3;
     w.add_particle(ParticleInit::at_rest(7, DVec3::ZERO, r, 0));
     w.add_particle(ParticleInit::at_rest(5, DVec3::new(1.2 * r, 0.0, 0.0), r, 0));
-    w.add_particle(ParticleInit { id: 9, position: DVec3::new(0.1, 0.0, 0.0), velocity: DVec3::new(500.0, 0.0, 0.0), omega: DVec3::ZERO, radius: r, material: 0 });
+    w.add_particle(ParticleInit {
+        id: 9,
+        position: DVec3::new(0.1, 0.0, 0.0),
+        velocity: DVec3::new(500.0, 0.0, 0.0),
+        omega: DVec3::ZERO,
+        radius: r,
+        material: 0,
+    });
     w.rebuild();
     let v = w.check(&GuardLimits { max_overlap_fraction: 0.5, max_speed: 100.0 }).unwrap_err();
     assert_eq!(v.particle_id, 5);
@@ -223,4 +260,183 @@ fn empty_and_single_particle_worlds_step() {
     w.remove_ids(&[5]);
     w.run(10);
     assert!(w.particles().is_empty());
+}
+
+/// Particles added and removed between rebuilds (as a screen's feeder and fates do every few
+/// steps) keep the list complete: at every step, every pair that touches (minimum image over
+/// periodic x and y) is listed; no change forces a rebuild; and the run follows the one that
+/// rebuilds after every change to rounding (the new pairs sum in the far group, in another
+/// order). Spheres of 0.7 to 2.5 mm (or clumps of two) falling onto a vibrated bed.
+#[test]
+fn particles_added_and_removed_between_rebuilds_keep_every_contact() {
+    for clumps in [false, true] {
+        let make = || {
+            let mut c = cfg(5e-6, DVec3::new(0.0, 0.0, -9.81));
+            c.periodic = Periodicity { x: Some((0.0, 0.03)), y: Some((0.0, 0.02)) };
+            c.skin = 0.5e-3;
+            let m = material(E_STUDY, NU_STUDY, RHO);
+            let mut w = World::new(c, table_wall(m, m, 0.3, 0.5, 0.0));
+            w.add_wall(Wall::new(WallShape::Plane(Plane::floor(0.0)), 1).with_motion(Motion::wiggle(
+                DVec3::Z,
+                0.0005,
+                25.0,
+            )));
+            w
+        };
+        let mut rng = Rng(if clumps { 11 } else { 5 });
+        let mut next_id = 1u64;
+        let add = |w: &mut World, (id, x, v, r): (u64, DVec3, DVec3, f64)| {
+            if clumps {
+                w.add_body(BodyInit {
+                    id,
+                    position: x,
+                    velocity: v,
+                    omega: DVec3::ZERO,
+                    orientation: DQuat::IDENTITY,
+                    mass: sphere_mass(r, RHO) * 1.5,
+                    inertia: DVec3::splat(0.4 * sphere_mass(r, RHO) * r * r),
+                    spheres: vec![(DVec3::new(-0.4 * r, 0.0, 0.0), r), (DVec3::new(0.4 * r, 0.0, 0.0), 0.8 * r)],
+                    material: 0,
+                });
+            } else {
+                w.add_particle(ParticleInit {
+                    id,
+                    position: x,
+                    velocity: v,
+                    omega: DVec3::ZERO,
+                    radius: r,
+                    material: 0,
+                });
+            }
+        };
+        let (mut lazy, mut eager) = (make(), make());
+        // two touching layers of spheres on the floor to start with
+        for layer in 0..2 {
+            for i in 0..15 {
+                for j in 0..10 {
+                    let o = layer as f64 * 1e-3;
+                    let x = DVec3::new(
+                        1e-3 + 2e-3 * i as f64 + o,
+                        1e-3 + 2e-3 * j as f64 + o,
+                        1.0e-3 + 1.45e-3 * layer as f64,
+                    );
+                    let p = ParticleInit::at_rest(next_id, x, 1e-3, 0);
+                    lazy.add_particle(p);
+                    eager.add_particle(p);
+                    next_id += 1;
+                }
+            }
+        }
+        // the same particles (or clumps) by id (the eager world sorts at every change)
+        let state = |w: &World| {
+            let (p, b) = (w.particles(), w.bodies());
+            let free = (0..p.len()).filter(|&i| p.body_indices()[i] == NO_BODY);
+            let mut v: Vec<(u64, DVec3)> = free
+                .map(|i| (p.ids()[i], p.positions()[i]))
+                .chain((0..b.len()).map(|k| (b.ids()[k], b.positions()[k])))
+                .collect();
+            v.sort_by_key(|s| s.0);
+            v
+        };
+        let (per, per_skin) = (lazy.config().periodic, lazy.config().skin);
+        let (mut checked_contacts, mut changes, mut close) = (0usize, 0usize, 0usize);
+        for step in 0..20_000u64 {
+            // every 50 steps up to three particles where they overlap nothing (the clumps' bounding
+            // sphere is 1.4 r; the floor rises to 1 mm), every 150 steps the oldest particle leaves
+            if step % 50 == 0 {
+                for _ in 0..3 {
+                    let x = DVec3::new(0.03 * rng.next(), 0.02 * rng.next(), 0.005 + 0.012 * rng.next());
+                    let v = DVec3::new(0.2 * (rng.next() - 0.5), 0.2 * (rng.next() - 0.5), -0.2 * rng.next());
+                    let r = 0.7e-3 + 1.8e-3 * rng.next();
+                    let per = lazy.config().periodic;
+                    let p = lazy.particles();
+                    let free = (0..p.len())
+                        .all(|j| per.min_image(x - p.positions()[j]).length() > 1.4 * r + 1.4 * p.radii()[j]);
+                    if free {
+                        add(&mut lazy, (next_id, x, v, r));
+                        add(&mut eager, (next_id, x, v, r));
+                        next_id += 1;
+                        changes += 1;
+                        eager.rebuild();
+                    }
+                }
+            }
+            // every 25 steps one just above a particle of the bed, within the skin of it and
+            // falling onto it: it touches before the next rebuild
+            if step % 25 == 12 {
+                let p = lazy.particles();
+                let j = (rng.next() * p.len() as f64) as usize % p.len();
+                let r = 0.7e-3 + 0.8e-3 * rng.next();
+                let x = p.positions()[j] + DVec3::new(0.0, 0.0, p.radii()[j] + r + 0.2 * per_skin);
+                let free = (0..p.len())
+                    .all(|k| k == j || per.min_image(x - p.positions()[k]).length() > 1.4 * r + p.radii()[k]);
+                let v = p.velocities()[j] - DVec3::Z * 0.5;
+                if free && p.body_indices()[j] == NO_BODY {
+                    add(&mut lazy, (next_id, x, v, r));
+                    add(&mut eager, (next_id, x, v, r));
+                    next_id += 1;
+                    changes += 1;
+                    close += 1;
+                    eager.rebuild();
+                }
+            }
+            if step % 150 == 149 {
+                if let Some(&id) = lazy.particles().ids().iter().min() {
+                    lazy.remove_ids(&[id]);
+                    eager.remove_ids(&[id]);
+                    changes += 1;
+                    eager.rebuild();
+                }
+            }
+            lazy.step();
+            eager.step();
+            if step == 2000 {
+                // rounding (1e-16 relative) grows tenfold every 500 steps in this bed, a missed or
+                // spurious pair moves a particle by micrometres within a few steps
+                let worst = state(&lazy)
+                    .iter()
+                    .zip(&state(&eager))
+                    .map(|(x, y)| per.min_image(x.1 - y.1).length())
+                    .fold(0.0, f64::max);
+                assert!(worst < 1e-10, "after 2000 steps positions differ by {worst} m (clumps {clumps})");
+            }
+            // every pair every 50 steps, the pairs of the last ten particles added every step
+            {
+                let p = lazy.particles();
+                let listed: std::collections::BTreeSet<(usize, usize)> =
+                    lazy.listed_pair_indices().iter().map(|&(a, b)| (a.min(b), a.max(b))).collect();
+                let body = p.body_indices();
+                let recent = |i: usize| p.ids()[i] + 10 >= next_id;
+                for i in 0..p.len() {
+                    for j in i + 1..p.len() {
+                        if step % 50 != 0 && !recent(i) && !recent(j) {
+                            continue;
+                        }
+                        if body[i] != NO_BODY && body[i] == body[j] {
+                            continue;
+                        }
+                        let d = per.min_image(p.positions()[i] - p.positions()[j]);
+                        if d.length() < p.radii()[i] + p.radii()[j] {
+                            assert!(
+                                listed.contains(&(i, j)),
+                                "step {step}: touching pair ({i}, {j}) not listed (clumps {clumps})"
+                            );
+                            checked_contacts += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert_eq!(lazy.stage_times().forced_rebuilds, 0, "a change forced a rebuild (clumps {clumps})");
+        assert!(
+            lazy.neighbor_builds() < eager.neighbor_builds(),
+            "{} rebuilds against {}",
+            lazy.neighbor_builds(),
+            eager.neighbor_builds()
+        );
+        assert!(
+            checked_contacts > 50_000 && changes > 250 && close > 20,
+            "too few contacts ({checked_contacts}) or changes ({changes}, {close} close; clumps {clumps})"
+        );
+    }
 }

@@ -77,7 +77,14 @@ fn small_sphere_squeezed_between_two_large() {
     let xl = rl + rs - d0;
     w.add_particle(ParticleInit::at_rest(1, DVec3::new(-xl, 0.0, 0.0), rl, 0));
     w.add_particle(ParticleInit::at_rest(2, DVec3::new(xl, 0.0, 0.0), rl, 0));
-    w.add_particle(ParticleInit { id: 3, position: DVec3::ZERO, velocity: DVec3::new(v_push, 0.0, 0.0), omega: DVec3::ZERO, radius: rs, material: 0 });
+    w.add_particle(ParticleInit {
+        id: 3,
+        position: DVec3::ZERO,
+        velocity: DVec3::new(v_push, 0.0, 0.0),
+        omega: DVec3::ZERO,
+        radius: rs,
+        material: 0,
+    });
     for id in [1, 2] {
         let i = w.particles().index_of(id).unwrap();
         w.set_fixed(i);

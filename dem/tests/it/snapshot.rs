@@ -167,7 +167,7 @@ fn resume_right_after_rebuild_bit_identical() {
 }
 
 /// Removals and additions after the restore, the same in both worlds; and a save taken while
-/// the list is stale after a removal (histories in transit to the next build).
+/// the list is stale after a move (histories in transit to the next build).
 #[test]
 fn resume_then_remove_and_add_bit_identical() {
     let mut a = small(RollingModel::Epsd2);
@@ -196,13 +196,21 @@ fn resume_then_remove_and_add_bit_identical() {
     let limits = GuardLimits { max_overlap_fraction: 0.5, max_speed: 50.0 };
     assert_eq!(a.check(&limits), b.check(&limits));
 
-    // saved between a removal and the next step: the list is stale
+    // saved between a removal and the next step: the list is kept, without the removed pairs
     let ids: Vec<u64> = a.particles().ids().iter().copied().filter(|id| id % 3 == 0).collect();
     a.remove_ids(&ids);
-    assert!(a.listed_pair_ids().is_empty(), "list should be stale after a removal");
+    assert!(!a.listed_pair_ids().is_empty(), "a removal keeps the list");
     let mut c = small(RollingModel::Epsd2);
     c.restore_state(&a.save_state()).unwrap();
-    let rebuilds = run_both(&mut a, &mut c, 1500, "saved with a stale list");
+    run_both(&mut a, &mut c, 500, "saved after a removal");
+
+    // saved between a move and the next step: the list is stale
+    let x = a.particles().positions()[0];
+    a.set_position(0, x + DVec3::new(0.0, 0.0, 1e-4));
+    assert!(a.listed_pair_ids().is_empty(), "list should be stale after a move");
+    let mut d = small(RollingModel::Epsd2);
+    d.restore_state(&a.save_state()).unwrap();
+    let rebuilds = run_both(&mut a, &mut d, 1500, "saved with a stale list");
     assert!(rebuilds >= 2, "only {rebuilds} rebuilds");
 }
 

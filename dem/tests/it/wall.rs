@@ -89,8 +89,20 @@ fn vibrating_plate_first_lift_off_phase() {
         let m = sphere_mass(r, RHO);
         let d_static = (3.0 * m * g / (4.0 * y * r.sqrt())).powf(2.0 / 3.0);
         let mut w = World::new(cfg(dt, DVec3::new(0.0, 0.0, -g)), tab);
-        w.add_wall(Wall::new(WallShape::Plane(Plane::floor(0.0)), 1).with_motion(Motion::sinusoidal(DVec3::Z, amp, f, 0.0)));
-        w.add_particle(ParticleInit { id: 1, position: DVec3::new(0.0, 0.0, r - d_static), velocity: DVec3::new(0.0, 0.0, amp * om), omega: DVec3::ZERO, radius: r, material: 0 });
+        w.add_wall(Wall::new(WallShape::Plane(Plane::floor(0.0)), 1).with_motion(Motion::sinusoidal(
+            DVec3::Z,
+            amp,
+            f,
+            0.0,
+        )));
+        w.add_particle(ParticleInit {
+            id: 1,
+            position: DVec3::new(0.0, 0.0, r - d_static),
+            velocity: DVec3::new(0.0, 0.0, amp * om),
+            omega: DVec3::ZERO,
+            radius: r,
+            material: 0,
+        });
         let mut max_rel_speed = 0.0f64;
         for _ in 0..steps {
             w.step();
@@ -112,7 +124,11 @@ fn vibrating_plate_first_lift_off_phase() {
         let phase = phase.expect("no lift-off");
         let lag = (6.0 * ds / 0.004f64).cbrt().to_degrees();
         eprintln!("E {e_mod:e}: lift-off at {phase:.3}°, rigid {expect:.3}°, lag bound {lag:.2}°");
-        assert!(phase > expect && phase < expect + lag, "E {e_mod}: lift-off at {phase}°, expected in [{expect}, {}]", expect + lag);
+        assert!(
+            phase > expect && phase < expect + lag,
+            "E {e_mod}: lift-off at {phase}°, expected in [{expect}, {}]",
+            expect + lag
+        );
         assert!(phase < last, "lift-off phase does not approach the rigid value as E grows");
         last = phase;
     }
@@ -127,7 +143,9 @@ fn vibrating_plate_first_lift_off_phase() {
 /// wall: Y* = E/(1−ν²)). dt = t_c/200; tolerance 0.2 % (printed digits), t_c one step + 0.3 %.
 #[test]
 fn chung_ooi_2_elastic_sphere_rigid_plane() {
-    for &(e, nu, rho, f, d, t) in &[(7.0e10, 0.30, 2699.0, 11.37e3, 49.7e-6, 732e-6), (4.0e10, 0.35, 1800.0, 7.23e3, 52.1e-6, 767e-6)] {
+    for &(e, nu, rho, f, d, t) in
+        &[(7.0e10, 0.30, 2699.0, 11.37e3, 49.7e-6, 732e-6), (4.0e10, 0.35, 1800.0, 7.23e3, 52.1e-6, 767e-6)]
+    {
         let rigid = material(f64::INFINITY, 0.3, 7800.0);
         let tab = table_wall(material(e, nu, rho), rigid, 1.0, 0.0, 0.0);
         assert!(rel(tab.pair(0, 1).y_eff, e / (1.0 - nu * nu)) < 1e-12);
@@ -156,8 +174,16 @@ fn chung_ooi_4_oblique_impact_rebound() {
     let pl = material(7.0e10, 0.33, 2700.0);
     let (r, v, e, mu) = (2.5e-3, 3.9, 0.98, 0.092);
     let table = [
-        (5.0, 0.714, 97.0), (10.0, 0.714, 194.0), (20.0, 0.714, 381.0), (30.0, 0.714, 557.0),
-        (40.0, 0.783, 544.0), (50.0, 0.847, 457.0), (60.0, 0.895, 355.0), (70.0, 0.934, 243.0), (80.0, 0.968, 123.0), (85.0, 0.984, 62.0),
+        (5.0, 0.714, 97.0),
+        (10.0, 0.714, 194.0),
+        (20.0, 0.714, 381.0),
+        (30.0, 0.714, 557.0),
+        (40.0, 0.783, 544.0),
+        (50.0, 0.847, 457.0),
+        (60.0, 0.895, 355.0),
+        (70.0, 0.934, 243.0),
+        (80.0, 0.968, 123.0),
+        (85.0, 0.984, 62.0),
     ];
     for &(theta, et_tab, w_tab) in &table {
         let th = f64::to_radians(theta);
@@ -169,7 +195,14 @@ fn chung_ooi_4_oblique_impact_rebound() {
         c.skin = 0.5 * r;
         let mut w = World::new(c, tab);
         w.add_wall(Wall::new(WallShape::Plane(Plane::floor(0.0)), 1));
-        w.add_particle(ParticleInit { id: 1, position: DVec3::new(0.0, 0.0, r + 1e-12), velocity: DVec3::new(vt, 0.0, -vn), omega: DVec3::ZERO, radius: r, material: 0 });
+        w.add_particle(ParticleInit {
+            id: 1,
+            position: DVec3::new(0.0, 0.0, r + 1e-12),
+            velocity: DVec3::new(vt, 0.0, -vn),
+            omega: DVec3::ZERO,
+            radius: r,
+            material: 0,
+        });
         let mut touched = false;
         loop {
             w.step();

@@ -19,7 +19,14 @@ fn rolling_sphere(shape: WallShape) -> Vec<u64> {
     c.model.rolling = RollingModel::Epsd2;
     let mut w = World::new(c, table_wall(m, m, 0.3, 0.5, 0.01));
     w.add_wall(Wall::new(shape, 1).with_motion(Motion::wiggle(DVec3::Z, 0.001, 25.0)));
-    w.add_particle(ParticleInit { id: 1, position: DVec3::new(0.0, 0.0, 1.39e-3), velocity: DVec3::new(0.3, 0.0, 0.0), omega: DVec3::new(0.0, 0.0, 20.0), radius: 1.4e-3, material: 0 });
+    w.add_particle(ParticleInit {
+        id: 1,
+        position: DVec3::new(0.0, 0.0, 1.39e-3),
+        velocity: DVec3::new(0.3, 0.0, 0.0),
+        omega: DVec3::new(0.0, 0.0, 20.0),
+        radius: 1.4e-3,
+        material: 0,
+    });
     w.run(20_000);
     let p = w.particles();
     [p.positions()[0], p.velocities()[0], p.omegas()[0]].iter().flat_map(|v| v.to_array()).map(f64::to_bits).collect()

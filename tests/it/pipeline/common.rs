@@ -232,6 +232,7 @@ impl RunBuilder {
             mass_balance: balance,
             mass_balance_closes: true,
             feed_streams: Vec::new(),
+            step_split: None,
             tables: Default::default(),
         };
         manifest.write(dir).unwrap();
