@@ -3,9 +3,10 @@
 //! One step ([`World::step`]), see [`crate::integrate::velocity_verlet`]:
 //! 1. half kick + drift (parallel over particle chunks), largest displacement since the last
 //!    neighbour build;
-//! 2. neighbour rebuild if a particle moved more than skin/2 (or particles were added or
-//!    removed): wrap positions, bin in the multi-level grid, sort particles by (x-slab block,
-//!    level, cell), build the half pair list grouped by block, carry contact histories over;
+//! 2. neighbour rebuild if a particle moved more than skin/2 (or was moved by hand; particles
+//!    added or removed between steps keep the list: `World::list_added`, `PairList::drop_removed`):
+//!    wrap positions, bin in the multi-level grid, sort particles by (x-slab block, level,
+//!    cell), build the half pair list grouped by block, carry contact histories over;
 //! 3. pair forces, in groups (pairs inside an x-slab of the domain, on the boundary of two
 //!    slabs, or farther apart) run in a fixed sequence of phases; groups of one phase touch
 //!    disjoint particles and run in parallel, each pair adding its force and torques straight to
@@ -140,7 +141,8 @@ pub(crate) struct Neighbors {
     pub(crate) blocks: Blocks,
     pub(crate) block_of: Vec<u16>,
     pub(crate) carried: Vec<Carried>,
-    /// The list matches the particles (no add/remove since the last build).
+    /// The list matches the particles (no move by hand, no change it could not take, since the
+    /// last build).
     pub(crate) valid: bool,
     pub(crate) builds: u64,
 }
@@ -402,13 +404,22 @@ impl World {
 
     /// Lists the pairs of the particles from `first` on, just added, in the far group of the
     /// current list, so that adding a few particles costs no rebuild; once the far group holds
-    /// an eighth of the pairs (it runs on one thread), the list is rebuilt instead.
+    /// an eighth of the pairs (it runs on one thread), or for a centre far outside the periodic
+    /// box, the list is rebuilt instead. (Each added particle is tested against every other: adding
+    /// many at once to a stepping world costs their number times the world's.)
     fn list_added(&mut self, first: usize) {
         if !self.nb.valid {
             return;
         }
         let nb = &mut self.nb;
-        if nb.list.far_pairs() > (nb.list.pairs.len() / 8).max(MIN_FAR_LIMIT) {
+        // the search tries the images one period away, which covers a centre up to half a period
+        // outside the box (the others were wrapped into it at the build); one farther out is
+        // wrapped by a rebuild first
+        let per = self.cfg.periodic;
+        let far_out =
+            |x: f64, axis: Option<(f64, f64)>| axis.is_some_and(|(lo, hi)| (x - 0.5 * (lo + hi)).abs() > hi - lo);
+        let outside = self.particles.position[first..].iter().any(|x| far_out(x.x, per.x) || far_out(x.y, per.y));
+        if outside || nb.list.far_pairs() > (nb.list.pairs.len() / 8).max(MIN_FAR_LIMIT) {
             self.invalidate_list();
             return;
         }
@@ -1265,7 +1276,7 @@ impl World {
     pub fn contact_stats(&self) -> ContactStats {
         let p = &self.particles;
         let mut st = ContactStats::default();
-        // (after an add/remove the list is stale until the next step: pairs are skipped)
+        // (after a move by hand the list is stale until the next step: pairs are skipped)
         let pairs: &[Pair] = if self.nb.valid { &self.nb.list.pairs } else { &[] };
         for pr in pairs {
             let (a, b) = (pr.a as usize, pr.b as usize);
