@@ -426,7 +426,7 @@ impl<'a> Runner<'a> {
         split.pair_contacts_s = w.pairs - b.pairs;
         split.walls_and_kick_s = w.particles - b.particles;
         split.rigid_bodies_s = w.bodies - b.bodies;
-        // the world's stages hold what the world's step does not time (its bookkeeping)
+        // what the world's step spends outside its timed stages (its bookkeeping) is "other"
         split.other_s += world_s - (w.integrate + w.rebuild + w.pairs + w.particles + w.bodies)
             + (b.integrate + b.rebuild + b.pairs + b.particles + b.bodies);
         // the batches of changes run inside the feeder's call
