@@ -1,6 +1,8 @@
 # Error against run time on the study's screen: the open-area 7 x 7 scene at 25 t/h (spheres),
 # 8 s simulated with a checkpoint every 0.25 s, analysed by pipelines/metrics.yaml; per knob
-# the levels to try, the scene itself being every knob's reference.
+# the levels to try. The knobs other than the width are tried on a strip of 5 aperture pitches
+# across (107 mm of the 300 mm deck, periodic sides: 0.36 of the deck's particle-steps), which is
+# then every such knob's reference; the width knob compares the strips with the full deck.
 #
 #   screenflow ladder studies/error-vs-runtime.yaml --out runs/error-vs-runtime
 #
@@ -8,7 +10,7 @@
 # from its checkpoint); results in docs/error-vs-runtime.md.
 description: error against run time, open-area 7 x 7 at 25 t/h
 scene: ../scenes/open-area-7x7.yaml
-set: [time.duration_s=8.0, outputs.checkpoint.interval_s=0.25]
+set: [time.duration_s=8.0, outputs.checkpoint.interval_s=0.25, fidelity.strip_pitches=5]
 pipeline: ../pipelines/metrics.yaml
 knobs:
   time_step:
@@ -36,14 +38,14 @@ knobs:
       taper_5deg: [deck.apertures.taper_deg=5]
   width:
     doc: a strip of k aperture pitches across (21.4 mm each) with periodic sides, fed in proportion, instead of the 300 mm deck with its side walls (14 pitches)
-    reference: study
+    reference: deck
     levels:
-      study: []
+      deck: [fidelity.strip_pitches=null]
       strip_7: [fidelity.strip_pitches=7]
-      strip_5: [fidelity.strip_pitches=5]
+      strip_5: []
       strip_3: [fidelity.strip_pitches=3]
   window:
-    doc: the reference run analysed as if it had stopped at 4 s and 6 s, and with the window starting at 3 s and 4 s (analysis-only levels, nothing to run)
+    doc: the strip's run analysed as if it had stopped at 4 s and 6 s, and with the window starting at 3 s and 4 s (analysis-only levels, nothing to run)
     reference: full
     levels:
       full: []

@@ -47,6 +47,9 @@ pub struct Header {
     /// Wall time spent on the run up to this checkpoint, s.
     #[serde(default)]
     pub wall_time_s: f64,
+    /// CPU time spent on the run up to this checkpoint, s.
+    #[serde(default)]
+    pub cpu_time_s: f64,
     /// The runner's balance (scenes without a screen; a screen keeps its own in its state).
     pub balance: MassBalance,
     /// Every table's complete parts at this step: a resume removes the parts after them.
@@ -171,6 +174,7 @@ mod tests {
             particle_steps: 7,
             sphere_steps: 9,
             wall_time_s: 1.5,
+            cpu_time_s: 1.25,
             balance: MassBalance::default(),
             tables: BTreeMap::new(),
         }

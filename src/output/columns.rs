@@ -232,6 +232,12 @@ pub fn diagnostics() -> Vec<Column> {
             "s",
             "wall-clock time of the run so far (a resumed run continues its checkpoint's count)",
         ),
+        col(
+            "cpu_time_s",
+            Kind::F64,
+            "s",
+            "CPU time of the run so far, all threads (on one thread: the wall time less what other programs took of the core)",
+        ),
         col("particle_steps_per_s", Kind::F64, "1/s", "particle-steps per wall-clock second over the interval"),
     ]
 }

@@ -56,6 +56,10 @@ pub struct Manifest {
     pub started_at: String,
     pub finished_at: Option<String>,
     pub wall_time_s: f64,
+    /// CPU time the run took, all threads, s (on one thread: the wall time less what other
+    /// programs took of the core). A resumed run adds to its checkpoint's.
+    #[serde(default)]
+    pub cpu_time_s: f64,
     pub simulated_time_s: f64,
     pub steps: u64,
     pub threads: u32,

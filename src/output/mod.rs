@@ -7,4 +7,4 @@ pub mod rows;
 pub mod run_dir;
 
 pub use part_writer::{PartOptions, TableStats, TableWriter};
-pub use run_dir::{RunDir, RunOutcome};
+pub use run_dir::{Cost, RunDir, RunOutcome};

@@ -204,6 +204,7 @@ pub struct DiagnosticsRow {
     pub max_overlap_fraction: f64,
     pub contacts: u64,
     pub wall_time_s: f64,
+    pub cpu_time_s: f64,
     pub particle_steps_per_s: f64,
 }
 
@@ -245,6 +246,7 @@ impl Rows for DiagnosticsRows {
             f64s(d.iter().map(|r| r.max_overlap_fraction)),
             u64s(|r| r.contacts),
             f64s(d.iter().map(|r| r.wall_time_s)),
+            f64s(d.iter().map(|r| r.cpu_time_s)),
             f64s(d.iter().map(|r| r.particle_steps_per_s)),
         ];
         RecordBatch::try_new(schema.clone(), columns).expect("diagnostics rows match the diagnostics schema")

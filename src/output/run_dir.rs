@@ -26,6 +26,47 @@ pub struct RunOutcome {
     pub step_split: Option<manifest::StepSplit>,
 }
 
+/// What a run has cost so far.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Cost {
+    pub wall_time_s: f64,
+    /// CPU time of the process on the run, all its threads, s. On one thread this is the wall
+    /// time less what other programs took of the core: the cost to compare on a shared machine.
+    pub cpu_time_s: f64,
+}
+
+/// Counts a run's cost on from what it had cost before (at the checkpoint it resumed from).
+#[derive(Debug, Clone, Copy)]
+struct Clock {
+    before: Cost,
+    started: Instant,
+    cpu_started_s: f64,
+}
+
+impl Clock {
+    fn start(before: Cost) -> Clock {
+        Clock { before, started: Instant::now(), cpu_started_s: process_cpu_time_s() }
+    }
+
+    fn read(&self) -> Cost {
+        Cost {
+            wall_time_s: self.before.wall_time_s + self.started.elapsed().as_secs_f64(),
+            cpu_time_s: self.before.cpu_time_s + (process_cpu_time_s() - self.cpu_started_s).max(0.0),
+        }
+    }
+}
+
+/// CPU time this process has used so far, all threads, s.
+fn process_cpu_time_s() -> f64 {
+    let mut t = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: clock_gettime writes one timespec through the pointer, which is valid for it.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut t) };
+    if rc != 0 {
+        return 0.0;
+    }
+    t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
+}
+
 /// An open run directory with a writer per table the scene asks for.
 pub struct RunDir {
     path: PathBuf,
@@ -33,9 +74,7 @@ pub struct RunDir {
     pub states: Option<TableWriter<StateRows>>,
     pub diagnostics: Option<TableWriter<DiagnosticsRows>>,
     manifest: Manifest,
-    started: Instant,
-    /// Wall time of the run before the checkpoint it resumed from, s.
-    wall_before_s: f64,
+    clock: Clock,
     scene_text: String,
     final_states: Option<TableStats>,
 }
@@ -66,6 +105,7 @@ impl RunDir {
             started_at: manifest::now_rfc3339(),
             finished_at: None,
             wall_time_s: 0.0,
+            cpu_time_s: 0.0,
             simulated_time_s: 0.0,
             steps: 0,
             threads,
@@ -80,7 +120,7 @@ impl RunDir {
             step_split: None,
         };
         manifest.write(path)?;
-        Ok(RunDir::assemble(path, (events, states, diagnostics), manifest, scene_text, 0.0))
+        Ok(RunDir::assemble(path, (events, states, diagnostics), manifest, scene_text, Cost::default()))
     }
 
     /// Reopens the run in `path` to resume it after a checkpoint whose tables held `done`: the
@@ -94,7 +134,7 @@ impl RunDir {
         threads: u32,
         options: PartOptions,
         done: &BTreeMap<String, TableStats>,
-        wall_before_s: f64,
+        before: Cost,
     ) -> Result<Self, Error> {
         let text = std::fs::read_to_string(path.join("manifest.json"))
             .map_err(|e| Error::io(format!("cannot read {}", path.join("manifest.json").display()), e))?;
@@ -116,10 +156,10 @@ impl RunDir {
         manifest.finished_at = None;
         manifest.threads = threads;
         manifest.write(path)?;
-        Ok(RunDir::assemble(path, (events, states, diagnostics), manifest, scene_text, wall_before_s))
+        Ok(RunDir::assemble(path, (events, states, diagnostics), manifest, scene_text, before))
     }
 
-    fn assemble(path: &Path, writers: Writers, manifest: Manifest, scene_text: String, wall_before_s: f64) -> RunDir {
+    fn assemble(path: &Path, writers: Writers, manifest: Manifest, scene_text: String, before: Cost) -> RunDir {
         let (events, states, diagnostics) = writers;
         RunDir {
             path: path.to_path_buf(),
@@ -127,16 +167,15 @@ impl RunDir {
             states,
             diagnostics,
             manifest,
-            started: Instant::now(),
-            wall_before_s,
+            clock: Clock::start(before),
             scene_text,
             final_states: None,
         }
     }
 
-    /// Wall time spent on the run: before the checkpoint it resumed from, and since.
-    pub fn wall_time_s(&self) -> f64 {
-        self.wall_before_s + self.started.elapsed().as_secs_f64()
+    /// Wall and CPU time spent on the run: before the checkpoint it resumed from, and since.
+    pub fn cost(&self) -> Cost {
+        self.clock.read()
     }
 
     /// The resolved scene as every file's metadata holds it.
@@ -219,7 +258,8 @@ impl RunDir {
             tables.insert("final_states".to_string(), stats);
         }
 
-        let wall = self.wall_time_s();
+        let cost = self.cost();
+        let wall = cost.wall_time_s;
         let m = &mut self.manifest;
         m.status = outcome.status;
         m.error = outcome.error;
@@ -229,6 +269,7 @@ impl RunDir {
         }
         m.finished_at = Some(manifest::now_rfc3339());
         m.wall_time_s = wall;
+        m.cpu_time_s = cost.cpu_time_s;
         m.simulated_time_s = outcome.simulated_time_s;
         m.steps = outcome.steps;
         m.particle_steps = outcome.particle_steps;

@@ -22,7 +22,7 @@ use crate::checkpoint::{self, Checkpoint, codec};
 use crate::error::{Error, InputError};
 use crate::output::manifest::{Manifest, Status, StepSplit};
 use crate::output::rows::{DiagnosticsRow, DiagnosticsRows, Event, EventRows, StateRows};
-use crate::output::{PartOptions, RunDir, RunOutcome};
+use crate::output::{Cost, PartOptions, RunDir, RunOutcome};
 use crate::progress::{Progress, Snapshot};
 use crate::scene::Scene;
 use crate::scene::raw::StateColumn;
@@ -174,8 +174,8 @@ pub fn resume(run_dir: &Path, scene_path: Option<&Path>, options: &RunOptions) -
         } else {
             h.scene_metadata.clone()
         };
-        let dir =
-            RunDir::reopen(run_dir, &scene, &metadata, threads, PartOptions::default(), &h.tables, h.wall_time_s)?;
+        let before = Cost { wall_time_s: h.wall_time_s, cpu_time_s: h.cpu_time_s };
+        let dir = RunDir::reopen(run_dir, &scene, &metadata, threads, PartOptions::default(), &h.tables, before)?;
         runner.run(dir, Some(h.step))
     })
 }
@@ -279,7 +279,8 @@ impl<'a> Runner<'a> {
             step,
             particle_steps: self.particle_steps,
             sphere_steps: self.sphere_steps,
-            wall_time_s: run_dir.wall_time_s(),
+            wall_time_s: run_dir.cost().wall_time_s,
+            cpu_time_s: run_dir.cost().cpu_time_s,
             balance: self.ledger.balance,
             tables,
         };
@@ -528,13 +529,13 @@ impl<'a> Runner<'a> {
 
     fn write_diagnostics(&self, run_dir: &RunDir, step: u64, t: f64, last: &mut (Instant, u64)) -> Result<(), Error> {
         match &run_dir.diagnostics {
-            // the wall time of the whole run, as the manifest counts it (a resume adds to it)
-            Some(w) => w.write(DiagnosticsRows(vec![self.diagnostics_row(step, t, run_dir.wall_time_s(), last)])),
+            // the cost of the whole run, as the manifest counts it (a resume adds to it)
+            Some(w) => w.write(DiagnosticsRows(vec![self.diagnostics_row(step, t, run_dir.cost(), last)])),
             None => Ok(()),
         }
     }
 
-    fn diagnostics_row(&self, step: u64, t: f64, wall_time_s: f64, last: &mut (Instant, u64)) -> DiagnosticsRow {
+    fn diagnostics_row(&self, step: u64, t: f64, cost: Cost, last: &mut (Instant, u64)) -> DiagnosticsRow {
         let stats = self.world.contact_stats();
         let balance = self.ledger.balance;
         let (by_class, on_deck) = match &self.screen {
@@ -569,7 +570,8 @@ impl<'a> Runner<'a> {
             kinetic_energy_j: self.world.kinetic_energy(),
             max_overlap_fraction: stats.max_overlap_fraction,
             contacts: (stats.pair_contacts + stats.wall_contacts) as u64,
-            wall_time_s,
+            wall_time_s: cost.wall_time_s,
+            cpu_time_s: cost.cpu_time_s,
             particle_steps_per_s: rate,
         }
     }

@@ -6,11 +6,11 @@
 //! run goes to `OUT/knob=K/level=L/` (the shared base to `OUT/knob=reference/level=reference/`)
 //! and is simulated, resumed or kept ([`super::execute`]): the base first, then by the
 //! particle-steps `check` estimates, fewest first. The report has one row per (knob,
-//! level): its cost (wall time, particle- and sphere-steps, simulated time), and for each metric
+//! level): its cost (wall and CPU time, particle- and sphere-steps, simulated time), and for each metric
 //! its value, its standard error, its difference from the knob's reference level and that
 //! difference's standard error, sqrt(se^2 + se_ref^2) (the runs are independent); a point that
 //! stopped unstable is a row with its cause. Written as `report.{parquet,csv,md}` and one figure
-//! per metric: |difference| against wall time, log axes, one series per knob.
+//! per metric: |difference| against CPU time, log axes, one series per knob.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -319,7 +319,7 @@ fn analyse(spec: &RunSpec, run: &RunResult, a: &Analysis) -> Result<RunResult, E
 }
 
 /// The cost of a run up to simulated time `t`, from its diagnostics (sampled every
-/// `outputs.diagnostics.interval_s`): the wall time at the last sample at or before t, and the
+/// `outputs.diagnostics.interval_s`): the wall and CPU time at the last sample at or before t, and the
 /// particle-steps as the sum over the samples of particles alive times steps since the one
 /// before (the sphere-steps in the run's own ratio).
 fn cost_until(dir: &Path, t: f64, m: &mut crate::output::manifest::Manifest) -> Result<(), String> {
@@ -335,7 +335,7 @@ fn cost_until(dir: &Path, t: f64, m: &mut crate::output::manifest::Manifest) -> 
         .scan()
         .and_then(|lf| {
             lf.filter(col("time_s").lt_eq(lit(t * (1.0 + 1e-12))))
-                .select([col("time_s"), col("step"), col("particles_alive"), col("wall_time_s")])
+                .select([col("time_s"), col("step"), col("particles_alive"), col("wall_time_s"), col("cpu_time_s")])
                 .sort(["step"], Default::default())
                 .collect()
         })
@@ -344,9 +344,9 @@ fn cost_until(dir: &Path, t: f64, m: &mut crate::output::manifest::Manifest) -> 
         let c = rows.column(name).and_then(|c| c.cast(&DataType::Float64)).map_err(|e| e.to_string())?;
         Ok(c.f64().map_err(|e| e.to_string())?.into_no_null_iter().collect())
     };
-    let (time, step, alive, wall) =
-        (values("time_s")?, values("step")?, values("particles_alive")?, values("wall_time_s")?);
-    let (Some(&last_t), Some(&last_wall)) = (time.last(), wall.last()) else {
+    let (time, step, alive, wall, cpu) =
+        (values("time_s")?, values("step")?, values("particles_alive")?, values("wall_time_s")?, values("cpu_time_s")?);
+    let (Some(&last_t), Some(&last_wall), Some(&last_cpu)) = (time.last(), wall.last(), cpu.last()) else {
         return Err(format!("the run's diagnostics have no sample at or before {t} s"));
     };
     let mut particle_steps = 0.0;
@@ -358,6 +358,7 @@ fn cost_until(dir: &Path, t: f64, m: &mut crate::output::manifest::Manifest) -> 
     let sphere_ratio = if m.particle_steps > 0 { m.sphere_steps as f64 / m.particle_steps as f64 } else { 1.0 };
     m.simulated_time_s = last_t;
     m.wall_time_s = last_wall;
+    m.cpu_time_s = last_cpu;
     m.particle_steps = particle_steps.round() as u64;
     m.sphere_steps = (particle_steps * sphere_ratio).round() as u64;
     Ok(())
@@ -414,6 +415,7 @@ pub fn report_frame(ladder: &Ladder, results: &[RunResult]) -> PolarsResult<Data
     }));
     let m = |r: &RunResult| r.manifest.clone();
     columns.push(number("wall_time_s", &|_, r| m(r).map(|m| m.wall_time_s)));
+    columns.push(number("cpu_time_s", &|_, r| m(r).map(|m| m.cpu_time_s)));
     columns.push(number("simulated_time_s", &|_, r| m(r).map(|m| m.simulated_time_s)));
     columns.push(number("particle_steps", &|_, r| m(r).map(|m| m.particle_steps as f64)));
     columns.push(number("sphere_steps", &|_, r| m(r).map(|m| m.sphere_steps as f64)));
@@ -469,22 +471,23 @@ fn markdown(df: &mut DataFrame) -> String {
             .unwrap_or_default()
     };
     let f = |name: &str, i: usize| -> Option<f64> { df.column(name).ok()?.f64().ok()?.get(i) };
-    let mut md = String::from("| knob | level | status | wall time (s) | sim. time (s) |");
+    let mut md = String::from("| knob | level | status | wall time (s) | CPU time (s) | sim. time (s) |");
     for m in METRICS {
         let _ = write!(md, " {m} | diff |");
     }
     md.push('\n');
-    md.push_str(&"| --- ".repeat(5 + 2 * METRICS.len()));
+    md.push_str(&"| --- ".repeat(6 + 2 * METRICS.len()));
     md.push_str("|\n");
     for i in 0..df.height() {
         let reference = if s("reference", i) == "true" { " (reference)" } else { "" };
         let _ = write!(
             md,
-            "| {} | {}{reference} | {} | {} | {} |",
+            "| {} | {}{reference} | {} | {} | {} | {} |",
             s("knob", i),
             s("level", i),
             s("status", i),
             f("wall_time_s", i).map_or("".into(), |v| format!("{v:.0}")),
+            f("cpu_time_s", i).map_or("".into(), |v| format!("{v:.0}")),
             f("simulated_time_s", i).map_or("".into(), |v| format!("{v:.2}")),
         );
         for m in METRICS {

@@ -1,4 +1,4 @@
-//! The ladder's figures: per metric, the difference from the reference level against the wall
+//! The ladder's figures: per metric, the difference from the reference level against the CPU
 //! time a point cost, both on log axes, one series per knob, error bars of one standard error,
 //! the reference's cost marked. Points with no difference to show (the reference itself, a
 //! difference of exactly 0, no result) are left out of the log axis and listed in the legend.
@@ -12,13 +12,13 @@ use crate::error::Error;
 use crate::pipeline::figures::{CLASS_COLOURS, SIZE, err, legend, log_range, log_ticks, register_font, tick_label};
 use crate::study::ladder::METRICS;
 
-/// (wall time, |difference|, se) per knob, and the reference's wall time.
+/// (CPU time, |difference|, se) per knob, and the reference's CPU time.
 type Series = Vec<(String, Vec<(f64, f64, f64)>)>;
 
 fn series(df: &DataFrame, metric: &str) -> PolarsResult<(Series, Option<f64>)> {
     let knob = df.column("knob")?.str()?.clone();
     let reference = df.column("reference")?.bool()?.clone();
-    let wall = df.column("wall_time_s")?.f64()?.clone();
+    let wall = df.column("cpu_time_s")?.f64()?.clone();
     let diff = df.column(&format!("{metric}_diff"))?.f64()?.clone();
     let se = df.column(&format!("{metric}_diff_se"))?.f64()?.clone();
     let mut by_knob: Series = Vec::new();
@@ -84,7 +84,7 @@ fn plot<DB: DrawingBackend>(
         .map_err(err)?;
     chart
         .configure_mesh()
-        .x_desc("wall time of the run (s, log scale)")
+        .x_desc("CPU time of the run (s, log scale)")
         .y_desc(format!("|{metric} - reference| (log scale)"))
         .axis_desc_style(("sans-serif", 20))
         .label_style(("sans-serif", 15))

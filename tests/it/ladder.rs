@@ -41,7 +41,7 @@ fn the_ladder_reports_error_against_run_time() {
             &out,
             &format!(
                 "SELECT status, wall_time_s, particle_steps, efficiency, efficiency_se, efficiency_diff, efficiency_diff_se, \
-                 undersize_recovery_diff, class6_partition_oversize_diff FROM 'RUN/report.parquet' \
+                 undersize_recovery_diff, class6_partition_oversize_diff, cpu_time_s FROM 'RUN/report.parquet' \
                  WHERE knob = '{knob}' AND level = '{level}'"
             ),
         );
@@ -49,6 +49,7 @@ fn the_ladder_reports_error_against_run_time() {
         assert_eq!(v[0], "complete", "{knob} {level}: {row:?}");
         let num = |i: usize| v[i].parse::<f64>().unwrap();
         assert_eq!(num(1), manifest["wall_time_s"].as_f64().unwrap());
+        assert_eq!(num(9), manifest["cpu_time_s"].as_f64().unwrap());
         assert_eq!(num(2), manifest["particle_steps"].as_f64().unwrap());
         let (e, e_se) = (summary["efficiency"].as_f64().unwrap(), summary["efficiency_se"].as_f64().unwrap());
         let (r, r_se) = (reference["efficiency"].as_f64().unwrap(), reference["efficiency_se"].as_f64().unwrap());
@@ -74,11 +75,12 @@ fn the_ladder_reports_error_against_run_time() {
     let reference_manifest = read(&out.join("knob=reference/level=reference/manifest.json"));
     let at_0_7 = duckdb_rows(
         &out.join("knob=reference/level=reference"),
-        "SELECT max(wall_time_s), max(time_s) FROM 'RUN/diagnostics/*.parquet' WHERE time_s <= 0.7 + 1e-9",
+        "SELECT max(wall_time_s), max(time_s), max(cpu_time_s) FROM 'RUN/diagnostics/*.parquet' WHERE time_s <= 0.7 + 1e-9",
     );
     let at_0_7: Vec<f64> = at_0_7[0].split_whitespace().map(|v| v.parse().unwrap()).collect();
-    for (level, wall, simulated) in
-        [("until_0.7", at_0_7[0], at_0_7[1]), ("start_0.6", reference_manifest["wall_time_s"].as_f64().unwrap(), 1.0)]
+    let whole = |k: &str| reference_manifest[k].as_f64().unwrap();
+    for (level, wall, simulated, cpu) in
+        [("until_0.7", at_0_7[0], at_0_7[1], at_0_7[2]), ("start_0.6", whole("wall_time_s"), 1.0, whole("cpu_time_s"))]
     {
         let dir = out.join(format!("knob=window/level={level}"));
         assert!(!dir.join("manifest.json").exists(), "{level}: no run of its own");
@@ -86,13 +88,14 @@ fn the_ladder_reports_error_against_run_time() {
         let row = duckdb_rows(
             &out,
             &format!(
-                "SELECT status, wall_time_s, simulated_time_s, undersize_recovery, undersize_recovery_diff_se, particle_steps FROM 'RUN/report.parquet' WHERE knob = 'window' AND level = '{level}'"
+                "SELECT status, wall_time_s, simulated_time_s, undersize_recovery, undersize_recovery_diff_se, particle_steps, cpu_time_s FROM 'RUN/report.parquet' WHERE knob = 'window' AND level = '{level}'"
             ),
         );
         let v: Vec<&str> = row[0].split_whitespace().collect();
         assert_eq!(v[0], "complete", "{level}: {row:?}");
         let num = |i: usize| v[i].parse::<f64>().unwrap();
         assert_eq!(num(1), wall, "{level}: wall time");
+        assert_eq!(num(6), cpu, "{level}: CPU time");
         assert!((num(2) - simulated).abs() < 1e-9, "{level}: simulated time {}", num(2));
         assert_eq!(num(3), summary["undersize_recovery"].as_f64().unwrap(), "{level}: its own analysis");
         let se_of = |s: &serde_json::Value| s["undersize_recovery_se"].as_f64().unwrap();

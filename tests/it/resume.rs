@@ -147,23 +147,26 @@ fn a_run_killed_at_a_fault_point_resumes_to_the_same_run() {
     }
 }
 
-/// The diagnostics' wall time goes on from the checkpoint's across the resume (it restarted at
-/// 0 in the resumed process once) and ends within the manifest's.
+/// The diagnostics' wall and CPU time go on from the checkpoint's across the resume (the wall
+/// time restarted at 0 in the resumed process once) and end within the manifest's.
 fn assert_wall_time_counts_the_whole_run(run: &Path, what: &str) {
-    let mut rows: Vec<(f64, f64)> = Vec::new();
-    for b in read_all(&run.join("diagnostics")) {
-        let t = b.column_by_name("time_s").unwrap().as_primitive::<Float64Type>();
-        let w = b.column_by_name("wall_time_s").unwrap().as_primitive::<Float64Type>();
-        rows.extend((0..b.num_rows()).map(|r| (t.value(r), w.value(r))));
+    for clock in ["wall_time_s", "cpu_time_s"] {
+        let mut rows: Vec<(f64, f64)> = Vec::new();
+        for b in read_all(&run.join("diagnostics")) {
+            let t = b.column_by_name("time_s").unwrap().as_primitive::<Float64Type>();
+            let w = b.column_by_name(clock).unwrap().as_primitive::<Float64Type>();
+            rows.extend((0..b.num_rows()).map(|r| (t.value(r), w.value(r))));
+        }
+        rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+        // 0.3 s every 0.01 s; the rows between the checkpoint and the kill were not kept twice
+        assert_eq!(rows.len(), 30, "{what}: diagnostics rows");
+        for pair in rows.windows(2) {
+            assert!(pair[1].1 >= pair[0].1, "{what}: {clock} went back from {:?} to {:?}", pair[0], pair[1]);
+        }
+        let total = manifest(run)[clock].as_f64().unwrap();
+        assert!(rows[29].1 <= total, "{what}: last row's {clock} {} > the manifest's {total}", rows[29].1);
+        assert!(rows[0].1 > 0.0, "{what}: {clock} of the first row is {}", rows[0].1);
     }
-    rows.sort_by(|a, b| a.0.total_cmp(&b.0));
-    // 0.3 s every 0.01 s; the rows between the checkpoint and the kill were not kept twice
-    assert_eq!(rows.len(), 30, "{what}: diagnostics rows");
-    for pair in rows.windows(2) {
-        assert!(pair[1].1 >= pair[0].1, "{what}: wall time went back from {:?} to {:?}", pair[0], pair[1]);
-    }
-    let total = manifest(run)["wall_time_s"].as_f64().unwrap();
-    assert!(rows[29].1 <= total, "{what}: last row's wall time {} > the manifest's {total}", rows[29].1);
 }
 
 /// SIGKILL at a moment the test does not choose (after the third checkpoint appears), then

@@ -83,6 +83,11 @@ fn a_screen_run_accounts_for_every_particle() {
     .sum();
     let wall = split["wall_time_s"].as_f64().unwrap();
     assert!((parts - wall).abs() <= 1e-9 * wall && wall <= m["wall_time_s"].as_f64().unwrap(), "{split}");
+
+    // the CPU time counts the run's threads: the stepping ones and the three tables' writers
+    let (cpu, wall) = (m["cpu_time_s"].as_f64().unwrap(), m["wall_time_s"].as_f64().unwrap());
+    let threads = m["threads"].as_f64().unwrap();
+    assert!(cpu > 0.0 && cpu <= (threads + 3.0) * wall + 0.01, "cpu {cpu} s, wall {wall} s");
 }
 
 #[test]

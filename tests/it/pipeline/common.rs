@@ -222,6 +222,7 @@ impl RunBuilder {
             started_at: "2026-12-13T00:00:00.000Z".into(),
             finished_at: Some("2026-12-13T00:01:00.000Z".into()),
             wall_time_s: 60.0,
+            cpu_time_s: 59.0,
             simulated_time_s: self.simulated_time_s,
             steps: 1000,
             threads: 1,
