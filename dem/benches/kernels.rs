@@ -1,7 +1,7 @@
-//! Micro-benchmarks of the hot loops: the pair contact law (1 and 4 lanes) and the
+//! Micro-benchmarks of the hot loops: the pair contact law and the
 //! neighbour rebuild. `cargo bench --bench kernels` (in dem/).
 
-use dem::contact::lanes::{Real, V3};
+use dem::contact::lanes::V3;
 use dem::contact::{Coeffs, PairCoeffs, ROLL_NONE, pair_contact};
 use dem::*;
 
@@ -66,67 +66,6 @@ fn pair_kernel_scalar(b: divan::Bencher) {
         }
         divan::black_box(acc)
     });
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn four_lanes(cs: &[Contact], c: &PairCoeffs) -> [f64; 4] {
-    use dem::contact::lanes::F64x4;
-    let s = F64x4::splat;
-    let cf = Coeffs {
-        y43: s(c.y43),
-        y2: s(c.y2),
-        g8: s(c.g8),
-        damp: s(c.damp),
-        gt_over_gn: s(c.gt_over_gn),
-        mu: s(c.mu),
-        mu_r: s(c.mu_r),
-    };
-    let mut acc = V3::<F64x4>::zero();
-    for q in cs.chunks_exact(4) {
-        macro_rules! g {
-            ($f:ident) => {
-                V3::new(
-                    F64x4::from_array([q[0].$f.x, q[1].$f.x, q[2].$f.x, q[3].$f.x]),
-                    F64x4::from_array([q[0].$f.y, q[1].$f.y, q[2].$f.y, q[3].$f.y]),
-                    F64x4::from_array([q[0].$f.z, q[1].$f.z, q[2].$f.z, q[3].$f.z]),
-                )
-            };
-        }
-        let mut sh = g!(shear);
-        let mut ro = V3::zero();
-        let delta = F64x4::from_array([q[0].delta, q[1].delta, q[2].delta, q[3].delta]);
-        let f = pair_contact::<F64x4, true, ROLL_NONE, false>(
-            &cf,
-            g!(en),
-            delta,
-            s(2.35e-3),
-            s(2.35e-3),
-            s(1.175e-3),
-            s(7e-5),
-            g!(vr),
-            g!(wa),
-            g!(wb),
-            s(5e-6),
-            &mut sh,
-            &mut ro,
-        );
-        acc = acc + f.force + f.torque_i;
-    }
-    acc.x.to_array()
-}
-
-/// The same law, four contacts per AVX2 lane group (1024 contacts per iteration).
-#[cfg(target_arch = "x86_64")]
-#[divan::bench]
-fn pair_kernel_avx2(b: divan::Bencher) {
-    if !std::arch::is_x86_feature_detected!("avx2") {
-        return;
-    }
-    let cs = contacts(1024);
-    let c = study_coeffs();
-    b.counter(divan::counter::ItemsCount::new(cs.len()))
-        .bench_local(|| unsafe { divan::black_box(four_lanes(&cs, &c)) });
 }
 
 /// An empty world of the study's rock (5e7 Pa, e 0.3, mu 0.5), periodic over an l x l square,

@@ -19,7 +19,6 @@ fn main() {
     let mut threads = 1usize;
     let mut boxlen: Option<(f64, f64)> = None;
     let mut skin = 1e-3;
-    let mut simd = true;
     let mut i = 0;
     while i < args.len() {
         match args[i].as_str() {
@@ -31,7 +30,6 @@ fn main() {
                 threads = args[i + 1].parse().expect("--threads T");
                 i += 1;
             }
-            "--no-simd" => simd = false,
             "--skin" => {
                 skin = args[i + 1].parse().expect("--skin S");
                 i += 1;
@@ -59,7 +57,6 @@ fn main() {
     let mut cfg = WorldConfig::new(5e-6);
     cfg.periodic = Periodicity { x: Some((0.0, lx)), y: Some((0.0, ly)) };
     cfg.skin = skin;
-    cfg.simd = simd;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
     pool.install(|| {
         let mut world = World::new(cfg, mats);

@@ -35,8 +35,6 @@ use rayon::prelude::*;
 
 use crate::body::{BodyInit, BodySet, NO_BODY};
 
-#[cfg(target_arch = "x86_64")]
-use crate::contact::lanes::F64x4;
 use crate::contact::lanes::{Real, V3};
 use crate::contact::{self, Coeffs, ContactModel, MaterialTable, ROLL_CDT, ROLL_EPSD2, ROLL_NONE, RollingModel};
 use crate::guard::{GuardCause, GuardLimits, GuardViolation};
@@ -73,9 +71,6 @@ pub struct WorldConfig {
     pub model: ContactModel,
     /// Sort particles spatially at each neighbour rebuild (indices change; ids do not).
     pub sort_particles: bool,
-    /// Use the 4-lane (AVX2) pair kernel when the CPU has it. Same bits either way; off only to
-    /// test that promise or to compare speed.
-    pub simd: bool,
     /// The world has the current rayon pool to itself while it steps (default): each force
     /// evaluation is one `rayon::broadcast` with spin barriers between its phases (fastest).
     /// Set false when several worlds step concurrently in one pool (a parameter sweep inside a
@@ -95,7 +90,6 @@ impl WorldConfig {
             skin: 1e-3,
             model: ContactModel::default(),
             sort_particles: true,
-            simd: true,
             exclusive_pool: true,
         }
     }
@@ -193,7 +187,6 @@ pub struct World {
     shifts: [DVec3; 9],
     fric: bool,
     roll: u8,
-    simd: bool,
     pub(crate) forces_zeroed: bool,
 }
 
@@ -222,7 +215,6 @@ impl World {
             forces_ready: false,
             fric,
             roll,
-            simd: cfg.simd && simd_available(),
             forces_zeroed: false,
         }
     }
@@ -1052,7 +1044,6 @@ impl World {
             roll: SendPtr(list.roll.as_mut_ptr()),
             has_hist: SendPtr(list.has_hist.as_mut_ptr()),
             group_start: &list.group_start,
-            avx2: self.simd,
         };
         let phases = self.nb.blocks.phases();
         let (x, rad, mass, inv_mass, inv_inertia, mat) =
@@ -1383,17 +1374,6 @@ impl World {
     }
 }
 
-fn simd_available() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::arch::is_x86_feature_detected!("avx2")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
-}
-
 /// A barrier that spins (the phases of one evaluation are short).
 struct SpinBarrier {
     n: usize,
@@ -1484,44 +1464,20 @@ struct PairCtx<'a> {
     roll: SendPtr<DVec3>,
     has_hist: SendPtr<u8>,
     group_start: &'a [usize],
-    avx2: bool,
 }
 
 /// Pairs handled per batch: first a cheap distance pass that compacts the touching pairs
-/// (no unpredictable branch), then the contact law on those only, four at a time with AVX2.
+/// (no unpredictable branch), then the contact law on those only.
 const BATCH: usize = 64;
 
 /// Touching pairs of a batch, staged as columns.
-/// (4 slots of slack: the 4-lane pass stores whole lane groups before counting them.)
 struct Stage {
-    k: [u32; BATCH + 4],
-    dx: [f64; BATCH + 4],
-    dy: [f64; BATCH + 4],
-    dz: [f64; BATCH + 4],
-    rsq: [f64; BATCH + 4],
+    k: [u32; BATCH],
+    dx: [f64; BATCH],
+    dy: [f64; BATCH],
+    dz: [f64; BATCH],
+    rsq: [f64; BATCH],
 }
-
-/// For each 4-bit touch mask, the 32-bit lane indices that move the selected f64 lanes to the
-/// front, in order (for `_mm256_permutevar8x32_ps`).
-#[cfg(target_arch = "x86_64")]
-const COMPACT: [[i32; 8]; 16] = {
-    let mut t = [[0i32; 8]; 16];
-    let mut m = 0;
-    while m < 16 {
-        let mut n = 0;
-        let mut l = 0;
-        while l < 4 {
-            if m & (1 << l) != 0 {
-                t[m][2 * n] = 2 * l as i32;
-                t[m][2 * n + 1] = 2 * l as i32 + 1;
-                n += 1;
-            }
-            l += 1;
-        }
-        m += 1;
-    }
-    t
-};
 
 impl PairCtx<'_> {
     /// Forces of the pairs of group `g`, added straight into their particles.
@@ -1533,35 +1489,11 @@ impl PairCtx<'_> {
     #[inline(never)]
     unsafe fn run_group<const F: bool, const R: u8, const C: bool>(&self, g: usize) {
         let (s, e) = (self.group_start[g], self.group_start[g + 1]);
-        let mut st = Stage {
-            k: [0; BATCH + 4],
-            dx: [0.0; BATCH + 4],
-            dy: [0.0; BATCH + 4],
-            dz: [0.0; BATCH + 4],
-            rsq: [0.0; BATCH + 4],
-        };
+        let mut st = Stage { k: [0; BATCH], dx: [0.0; BATCH], dy: [0.0; BATCH], dz: [0.0; BATCH], rsq: [0.0; BATCH] };
         let mut base = s;
         while base < e {
             let m = BATCH.min(e - base);
-            #[cfg(target_arch = "x86_64")]
-            let nt = if self.avx2 {
-                unsafe { self.distance_avx2::<F, R>(base, m, &mut st) }
-            } else {
-                unsafe { self.distance_range::<F, R>(base, base + m, &mut st, 0) }
-            };
-            #[cfg(not(target_arch = "x86_64"))]
-            let nt = unsafe { self.distance_range::<F, R>(base, base + m, &mut st, 0) };
-            #[cfg(target_arch = "x86_64")]
-            {
-                if self.avx2 {
-                    unsafe { self.contacts_avx2::<F, R, C>(&st, nt) };
-                } else {
-                    for t in 0..nt {
-                        unsafe { self.contact_one::<F, R, C>(&st, t) };
-                    }
-                }
-            }
-            #[cfg(not(target_arch = "x86_64"))]
+            let nt = unsafe { self.distance_range::<F, R>(base, base + m, &mut st) };
             for t in 0..nt {
                 unsafe { self.contact_one::<F, R, C>(&st, t) };
             }
@@ -1569,17 +1501,13 @@ impl PairCtx<'_> {
         }
     }
 
-    /// Distance test of pairs `from..to`, staging the touching ones from slot `nt`; returns the
-    /// new slot count. Resets the history of pairs that separated.
+    /// Distance test of pairs `from..to` (at most [`BATCH`]), staging the touching ones;
+    /// returns how many. Resets the history of pairs that separated. Every pair is written to
+    /// the next free slot and the count moves on only if it touches: no branch to mispredict.
     #[inline(always)]
-    unsafe fn distance_range<const F: bool, const R: u8>(
-        &self,
-        from: usize,
-        to: usize,
-        st: &mut Stage,
-        mut nt: usize,
-    ) -> usize {
+    unsafe fn distance_range<const F: bool, const R: u8>(&self, from: usize, to: usize, st: &mut Stage) -> usize {
         let (x, rad) = (self.x, self.rad);
+        let mut nt = 0;
         for k in from..to {
             unsafe {
                 let pr = self.pairs.get_unchecked(k);
@@ -1618,59 +1546,7 @@ impl PairCtx<'_> {
         }
     }
 
-    /// [`Self::distance_range`] four pairs at a time: gathers, the same IEEE operations per
-    /// lane, and a permutation that packs the touching lanes.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    unsafe fn distance_avx2<const F: bool, const R: u8>(&self, base: usize, m: usize, st: &mut Stage) -> usize {
-        use std::arch::x86_64::*;
-        let xp = self.x.as_ptr() as *const f64;
-        let rp = self.rad.as_ptr();
-        let sp = self.shifts.as_ptr() as *const f64;
-        let mut nt = 0usize;
-        let quads = m / 4;
-        for q in 0..quads {
-            let k0 = base + 4 * q;
-            unsafe {
-                let p = [0, 1, 2, 3].map(|l| self.pairs.get_unchecked(k0 + l));
-                let ia = _mm_set_epi32(p[3].a as i32, p[2].a as i32, p[1].a as i32, p[0].a as i32);
-                let ib = _mm_set_epi32(p[3].b as i32, p[2].b as i32, p[1].b as i32, p[0].b as i32);
-                let is = _mm_set_epi32(p[3].shift as i32, p[2].shift as i32, p[1].shift as i32, p[0].shift as i32);
-                let three = _mm_set1_epi32(3);
-                let (ia3, ib3, is3) =
-                    (_mm_mullo_epi32(ia, three), _mm_mullo_epi32(ib, three), _mm_mullo_epi32(is, three));
-                let g = |base: *const f64, idx: __m128i| _mm256_i32gather_pd::<8>(base, idx);
-                let dx = _mm256_add_pd(_mm256_sub_pd(g(xp, ia3), g(xp, ib3)), g(sp, is3));
-                let dy = _mm256_add_pd(_mm256_sub_pd(g(xp.add(1), ia3), g(xp.add(1), ib3)), g(sp.add(1), is3));
-                let dz = _mm256_add_pd(_mm256_sub_pd(g(xp.add(2), ia3), g(xp.add(2), ib3)), g(sp.add(2), is3));
-                let radsum = _mm256_add_pd(g(rp, ia), g(rp, ib));
-                let rsq =
-                    _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz));
-                let touch = _mm256_cmp_pd::<_CMP_LT_OQ>(rsq, _mm256_mul_pd(radsum, radsum));
-                let mask = _mm256_movemask_pd(touch) as usize;
-                let perm = _mm256_loadu_si256(COMPACT.get_unchecked(mask).as_ptr() as *const __m256i);
-                let pk = |v: __m256d| _mm256_castps_pd(_mm256_permutevar8x32_ps(_mm256_castpd_ps(v), perm));
-                _mm256_storeu_pd(st.dx.as_mut_ptr().add(nt), pk(dx));
-                _mm256_storeu_pd(st.dy.as_mut_ptr().add(nt), pk(dy));
-                _mm256_storeu_pd(st.dz.as_mut_ptr().add(nt), pk(dz));
-                _mm256_storeu_pd(st.rsq.as_mut_ptr().add(nt), pk(rsq));
-                let mut mm = mask;
-                let mut j = nt;
-                while mm != 0 {
-                    *st.k.get_unchecked_mut(j) = (k0 + mm.trailing_zeros() as usize) as u32;
-                    j += 1;
-                    mm &= mm - 1;
-                }
-                for l in 0..4 {
-                    self.history_flag::<F, R>(k0 + l, mask & (1 << l) != 0);
-                }
-                nt = j;
-            }
-        }
-        unsafe { self.distance_range::<F, R>(base + 4 * quads, base + m, st, nt) }
-    }
-
-    /// Staged touching pair `t`, alone.
+    /// Staged touching pair `t`.
     #[inline(always)]
     unsafe fn contact_one<const F: bool, const R: u8, const C: bool>(&self, st: &Stage, t: usize) {
         unsafe {
@@ -1712,113 +1588,6 @@ impl PairCtx<'_> {
             *self.force.0.add(b) -= f;
             *self.torque.0.add(a) += ti;
             *self.torque.0.add(b) += tj;
-        }
-    }
-
-    /// Staged touching pairs `0..nt`, four at a time (AVX2), the rest alone. Same operations
-    /// lane by lane as [`Self::contact_one`], so the same bits.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    unsafe fn contacts_avx2<const F: bool, const R: u8, const C: bool>(&self, st: &Stage, nt: usize) {
-        let quads = nt / 4;
-        for q in 0..quads {
-            let t = 4 * q;
-            unsafe {
-                let ks = [0, 1, 2, 3].map(|l| *st.k.get_unchecked(t + l) as usize);
-                let prs = ks.map(|k| self.pairs.get_unchecked(k));
-                let pcs = ks.map(|k| self.consts.get_unchecked(k));
-                let ia = prs.map(|p| p.a as usize);
-                let ib = prs.map(|p| p.b as usize);
-                let d = V3::new(
-                    F64x4::load(st.dx.as_ptr().add(t)),
-                    F64x4::load(st.dy.as_ptr().add(t)),
-                    F64x4::load(st.dz.as_ptr().add(t)),
-                );
-                let r = F64x4::load(st.rsq.as_ptr().add(t)).sqrt();
-                let ra = F64x4::from_array(ia.map(|i| *self.rad.get_unchecked(i)));
-                let rb = F64x4::from_array(ib.map(|i| *self.rad.get_unchecked(i)));
-                let en = d.scale(F64x4::splat(1.0).div(r));
-                let delta = ra + rb - r;
-                let c0 = pcs[0].coeff;
-                let cf = if pcs.iter().all(|p| p.coeff == c0) {
-                    let c = self.coeffs.get_unchecked(c0 as usize);
-                    Coeffs {
-                        y43: F64x4::splat(c.y43),
-                        y2: F64x4::splat(c.y2),
-                        g8: F64x4::splat(c.g8),
-                        damp: F64x4::splat(c.damp),
-                        gt_over_gn: F64x4::splat(c.gt_over_gn),
-                        mu: F64x4::splat(c.mu),
-                        mu_r: F64x4::splat(c.mu_r),
-                    }
-                } else {
-                    let cs = pcs.map(|p| self.coeffs.get_unchecked(p.coeff as usize));
-                    Coeffs {
-                        y43: F64x4::from_array(cs.map(|c| c.y43)),
-                        y2: F64x4::from_array(cs.map(|c| c.y2)),
-                        g8: F64x4::from_array(cs.map(|c| c.g8)),
-                        damp: F64x4::from_array(cs.map(|c| c.damp)),
-                        gt_over_gn: F64x4::from_array(cs.map(|c| c.gt_over_gn)),
-                        mu: F64x4::from_array(cs.map(|c| c.mu)),
-                        mu_r: F64x4::from_array(cs.map(|c| c.mu_r)),
-                    }
-                };
-                // hardware gathers from the DVec3 columns (element 3 i + c)
-                use std::arch::x86_64::{__m128i, _mm_set_epi32, _mm256_i32gather_pd};
-                let idx3 =
-                    |v: [usize; 4]| _mm_set_epi32(3 * v[3] as i32, 3 * v[2] as i32, 3 * v[1] as i32, 3 * v[0] as i32);
-                let gv = |base: *const DVec3, idx: __m128i| {
-                    let p = base as *const f64;
-                    V3::new(
-                        F64x4(_mm256_i32gather_pd::<8>(p, idx)),
-                        F64x4(_mm256_i32gather_pd::<8>(p.add(1), idx)),
-                        F64x4(_mm256_i32gather_pd::<8>(p.add(2), idx)),
-                    )
-                };
-                let (ia3, ib3, ik3) = (idx3(ia), idx3(ib), idx3(ks));
-                let vr = gv(self.v, ia3) - gv(self.v, ib3);
-                let wa = gv(self.w, ia3);
-                let wb = gv(self.w, ib3);
-                let mut shv = if F { gv(self.shear.0, ik3) } else { V3::zero() };
-                let mut rov = if R == ROLL_EPSD2 { gv(self.roll.0, ik3) } else { V3::zero() };
-                let pf = contact::pair_contact::<F64x4, F, R, C>(
-                    &cf,
-                    en,
-                    delta,
-                    ra,
-                    rb,
-                    F64x4(_mm256_i32gather_pd::<8>(self.consts.as_ptr() as *const f64, ik3)),
-                    F64x4(_mm256_i32gather_pd::<8>((self.consts.as_ptr() as *const f64).add(1), ik3)),
-                    vr,
-                    wa,
-                    wb,
-                    F64x4::splat(self.dt),
-                    &mut shv,
-                    &mut rov,
-                );
-                if F {
-                    let s4 = shv.scatter();
-                    for l in 0..4 {
-                        *self.shear.0.add(ks[l]) = s4[l];
-                    }
-                }
-                if R == ROLL_EPSD2 {
-                    let r4 = rov.scatter();
-                    for l in 0..4 {
-                        *self.roll.0.add(ks[l]) = r4[l];
-                    }
-                }
-                let (f4, ti4, tj4) = (pf.force.scatter(), pf.torque_i.scatter(), pf.torque_j.scatter());
-                for l in 0..4 {
-                    *self.force.0.add(ia[l]) += f4[l];
-                    *self.force.0.add(ib[l]) -= f4[l];
-                    *self.torque.0.add(ia[l]) += ti4[l];
-                    *self.torque.0.add(ib[l]) += tj4[l];
-                }
-            }
-        }
-        for t in 4 * quads..nt {
-            unsafe { self.contact_one::<F, R, C>(st, t) };
         }
     }
 }

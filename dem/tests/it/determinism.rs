@@ -9,21 +9,16 @@ use dem::*;
 /// rolling resistance: 3000 steps on a 1-thread and a 2-thread pool must give the same bits for
 /// every position, velocity, angular velocity, and the same kinetic energy.
 fn bed(rolling: RollingModel) -> World {
-    bed_with(rolling, true)
+    bed_on_pool(rolling, true)
 }
 
-fn bed_with(rolling: RollingModel, simd: bool) -> World {
-    bed_full(rolling, simd, true)
-}
-
-fn bed_full(rolling: RollingModel, simd: bool, exclusive: bool) -> World {
+fn bed_on_pool(rolling: RollingModel, exclusive: bool) -> World {
     let mut rng = Rng(7);
     let (lx, ly) = (0.12, 0.12);
     let m = material(E_STUDY, NU_STUDY, RHO);
     let mut c = cfg(5e-6, DVec3::new(0.0, 0.0, -9.81));
     c.periodic = Periodicity { x: Some((0.0, lx)), y: Some((0.0, ly)) };
     c.model.rolling = rolling;
-    c.simd = simd;
     c.exclusive_pool = exclusive;
     let mut w = World::new(c, table_wall(m, m, 0.3, 0.5, 0.02));
     w.add_wall(Wall::new(WallShape::Plane(Plane::floor(0.0)), 1).with_motion(Motion::wiggle(DVec3::Z, 0.004, 25.0)));
@@ -88,7 +83,7 @@ fn thread_count_determinism_dense_bed() {
             (0..2)
                 .into_par_iter()
                 .map(|_| {
-                    let mut w = bed_full(rolling, true, false);
+                    let mut w = bed_on_pool(rolling, false);
                     w.run(steps);
                     state_bits(&w)
                 })
@@ -102,19 +97,5 @@ fn thread_count_determinism_dense_bed() {
         assert!(builds > 3, "no neighbour rebuilds happened ({builds})");
         assert_eq!(builds, builds2);
         assert!(a == b, "{rolling:?}: 1 and 2 threads differ");
-    }
-}
-
-/// The 4-lane (AVX2) pair kernel and the scalar one give the same bits (same IEEE operations
-/// lane by lane, no FMA), so results do not depend on the CPU's vector features either.
-#[test]
-fn simd_and_scalar_kernels_bit_identical() {
-    for rolling in [RollingModel::None, RollingModel::Epsd2, RollingModel::Cdt] {
-        let run = |simd: bool| {
-            let mut w = bed_with(rolling, simd);
-            w.run(500);
-            state_bits(&w)
-        };
-        assert!(run(true) == run(false), "{rolling:?}: SIMD and scalar kernels differ");
     }
 }
