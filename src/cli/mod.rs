@@ -8,6 +8,7 @@ mod ladder;
 mod pipeline;
 pub mod schema;
 mod simulate;
+mod study;
 
 use std::ffi::OsString;
 use std::path::PathBuf;
@@ -94,6 +95,12 @@ pub enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// A study: variants of a screen replicated by seed, each simulated and analysed, collected
+    /// into one table with figures and the findings checked (resumable).
+    Study {
+        #[command(subcommand)]
+        action: StudyAction,
+    },
     /// Write a run's sampled states, and its deck, as files OVITO or ParaView open.
     Export {
         /// The run directory (manifest.json, states/).
@@ -149,14 +156,65 @@ pub enum Command {
         #[arg(long, short)]
         quiet: bool,
     },
-    /// Print a JSON Schema (scene) or a table schema (events, states, diagnostics).
+    /// Print a JSON Schema (scene, pipeline, study file) or a table schema (events, states, diagnostics).
     Schema { which: SchemaKind },
+}
+
+#[derive(Debug, Subcommand)]
+pub enum StudyAction {
+    /// Print the study's runs, their state and their estimated cost.
+    Plan {
+        /// The study file (YAML: variants, seeds, pipeline, series, findings).
+        file: PathBuf,
+        /// The study's directory (its runs go to DIR/variant=V/seed=S/).
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Run the study's runs (each simulated, resumed or kept, then analysed), then collect them.
+    Run {
+        file: PathBuf,
+        #[arg(long)]
+        out: PathBuf,
+        /// Runs at a time.
+        #[arg(long, default_value_t = 1)]
+        jobs: usize,
+        /// Worker threads of every run (overrides the scene's `threads`).
+        #[arg(long)]
+        threads: Option<u32>,
+        /// Only this run (`variant=V/seed=S`, as `study plan` lists them); no collect.
+        #[arg(long)]
+        only: Option<String>,
+        /// No progress bars or log lines.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Write the runs as jobs for GNU parallel or a Slurm job array (DIR/export/).
+    Export {
+        file: PathBuf,
+        #[arg(long)]
+        out: PathBuf,
+        #[arg(long, value_enum)]
+        to: crate::study::export::Engine,
+        /// Worker threads of every run (Slurm: the default of --cpus-per-task).
+        #[arg(long, default_value_t = 1)]
+        threads: u32,
+    },
+    /// Collect every run's summary into DIR/study.{parquet,csv,md}, DIR/table/ (hive layout),
+    /// DIR/findings.{parquet,csv} and DIR/figures/.
+    Collect {
+        file: PathBuf,
+        #[arg(long)]
+        out: PathBuf,
+        #[arg(long)]
+        quiet: bool,
+    },
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
 pub enum SchemaKind {
     Scene,
     Pipeline,
+    Study,
     Events,
     States,
     Diagnostics,
@@ -183,6 +241,14 @@ pub fn run(args: impl IntoIterator<Item = OsString>) -> i32 {
             pipeline::run(&pipeline, &run, out.as_deref(), &set, explain, quiet)
         }
         Command::Ladder { file, out, threads, quiet } => ladder::run(&file, &out, threads, quiet),
+        Command::Study { action } => match action {
+            StudyAction::Plan { file, out } => study::plan(&file, &out),
+            StudyAction::Run { file, out, jobs, threads, only, quiet } => {
+                study::run(&file, &out, jobs, threads, only.as_deref(), quiet)
+            }
+            StudyAction::Export { file, out, to, threads } => study::export(&file, &out, to, threads),
+            StudyAction::Collect { file, out, quiet } => study::collect(&file, &out, quiet),
+        },
         Command::Export { run, to, from_s, to_s, every, out, quiet } => {
             let range = crate::export::Range { from_s, to_s, every };
             export::run(&run, &crate::export::ExportOptions { to, range, out }, quiet)

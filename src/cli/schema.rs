@@ -1,4 +1,4 @@
-//! `screenflow schema scene|pipeline|events|states|diagnostics`.
+//! `screenflow schema scene|pipeline|study|events|states|diagnostics`.
 
 use crate::cli::SchemaKind;
 use crate::error::Error;
@@ -9,6 +9,7 @@ pub fn text(which: SchemaKind) -> String {
     match which {
         SchemaKind::Scene => scene::json_schema(),
         SchemaKind::Pipeline => crate::pipeline::spec::json_schema(),
+        SchemaKind::Study => crate::study::sweep::json_schema(),
         SchemaKind::Events => columns::schema_document(Table::Events),
         SchemaKind::States => columns::schema_document(Table::States),
         SchemaKind::Diagnostics => columns::schema_document(Table::Diagnostics),

@@ -7,8 +7,12 @@
 //! cause kept; a run without a checkpoint starts again. The pipeline runs again only when its
 //! summary is older than the run.
 
+pub mod collect;
+pub mod export;
 pub mod ladder;
 pub mod ladder_figures;
+pub mod study_figures;
+pub mod sweep;
 
 use std::path::{Path, PathBuf};
 

@@ -17,5 +17,6 @@ mod resume;
 mod run_dir;
 mod schemas;
 mod simulate;
+mod study;
 mod vibrating_deck;
 mod writer;

@@ -13,6 +13,7 @@ fn checked_in(name: &str) -> String {
 #[test]
 fn checked_in_schemas_match_the_code() {
     assert_eq!(checked_in("scene.schema.json"), screenflow::scene::json_schema(), "scene schema drifted");
+    assert_eq!(checked_in("study.schema.json"), screenflow::study::sweep::json_schema(), "study schema drifted");
     for table in [Table::Events, Table::States, Table::Diagnostics] {
         let file = format!("{}.schema.json", table.name());
         assert_eq!(checked_in(&file), columns::schema_document(table), "{file} drifted");
@@ -21,7 +22,7 @@ fn checked_in_schemas_match_the_code() {
 
 #[test]
 fn schema_command_prints_the_checked_in_files() {
-    for which in ["scene", "events", "states", "diagnostics"] {
+    for which in ["scene", "study", "events", "states", "diagnostics"] {
         let out = screenflow(&["schema", which]);
         assert_eq!(out.status.code(), Some(0));
         assert_eq!(stdout(&out), checked_in(&format!("{which}.schema.json")), "{which}");

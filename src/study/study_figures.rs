@@ -1,0 +1,141 @@
+//! The study's figures, per series: the variants' partition curves overlaid
+//! (`partition-<series>.png`: partition coefficient to oversize against size, log axis, bars
+//! of one standard error) and E, d50 and I against the series' variable
+//! (`<metric>-<series>.png`).
+
+use std::path::Path;
+
+use plotters::prelude::*;
+use polars::prelude::DataFrame;
+
+use super::collect::{partition_curve, variant_mean};
+use super::sweep::Study;
+use crate::error::Error;
+use crate::pipeline::figures::{CLASS_COLOURS, SIZE, err, legend, log_range, log_ticks, register_font, tick_label};
+
+/// The metrics drawn against each series' variable, with their axis labels.
+const AGAINST_VARIABLE: [(&str, &str); 3] = [
+    ("efficiency", "efficiency E (Equation 1)"),
+    ("d50_mm", "cut size d50 (mm)"),
+    ("imperfection", "imperfection I (Equation 2)"),
+];
+
+/// Draws every series' figures into `dir`.
+pub fn draw(study: &Study, df: &DataFrame, dir: &Path) -> Result<(), Error> {
+    if study.spec.series.is_empty() {
+        return Ok(());
+    }
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(format!("cannot create {}", dir.display()), e))?;
+    register_font();
+    for (name, series) in &study.spec.series {
+        let mut points: Vec<(&String, f64)> = series.points.iter().map(|(k, x)| (k, *x)).collect();
+        points.sort_by(|a, b| a.1.total_cmp(&b.1));
+        let curves: Vec<(String, Vec<(f64, f64, f64)>)> =
+            points.iter().map(|(v, x)| (format!("{v} ({x})"), partition_curve(df, v))).collect();
+        let path = dir.join(format!("partition-{name}.png"));
+        let root = BitMapBackend::new(&path, SIZE).into_drawing_area();
+        partition(&root, name, &curves)
+            .and_then(|_| root.present().map_err(err))
+            .map_err(|e| Error::Run(format!("study figure {}: {e}", path.display())))?;
+        for (metric, label) in AGAINST_VARIABLE {
+            let values: Vec<(f64, f64, f64)> =
+                points.iter().filter_map(|(v, x)| variant_mean(df, v, metric).map(|(m, se)| (*x, m, se))).collect();
+            let path = dir.join(format!("{metric}-{name}.png"));
+            let root = BitMapBackend::new(&path, SIZE).into_drawing_area();
+            against(&root, name, &series.variable, label, &values)
+                .and_then(|_| root.present().map_err(err))
+                .map_err(|e| Error::Run(format!("study figure {}: {e}", path.display())))?;
+        }
+    }
+    Ok(())
+}
+
+fn partition<DB: DrawingBackend>(
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    series: &str,
+    curves: &[(String, Vec<(f64, f64, f64)>)],
+) -> Result<(), String> {
+    root.fill(&WHITE).map_err(err)?;
+    let x_range = log_range(curves.iter().flat_map(|(_, c)| c.iter().map(|p| p.0)));
+    let mut chart = ChartBuilder::on(root)
+        .caption(format!("partition curves of the {series} series"), ("sans-serif", 24))
+        .margin(20)
+        .x_label_area_size(55)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x_range.clone().log_scale().with_key_points(log_ticks(&x_range)), -0.02f64..1.02)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc("particle size (mm, log scale)")
+        .y_desc("partition coefficient to oversize")
+        .axis_desc_style(("sans-serif", 20))
+        .label_style(("sans-serif", 15))
+        .x_label_formatter(&tick_label)
+        .light_line_style(RGBColor(238, 238, 238))
+        .draw()
+        .map_err(err)?;
+    for (i, (label, points)) in curves.iter().enumerate() {
+        let color = CLASS_COLOURS[i % CLASS_COLOURS.len()];
+        chart
+            .draw_series(LineSeries::new(points.iter().map(|p| (p.0, p.1)), color.stroke_width(2)))
+            .map_err(err)?
+            .label(label.clone())
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], color.stroke_width(2)));
+        chart.draw_series(points.iter().map(|p| Circle::new((p.0, p.1), 4, color.filled()))).map_err(err)?;
+        chart
+            .draw_series(
+                points.iter().map(|p| PathElement::new([(p.0, p.1 - p.2), (p.0, p.1 + p.2)], color.stroke_width(2))),
+            )
+            .map_err(err)?;
+    }
+    legend(&mut chart, SeriesLabelPosition::LowerRight, 16)
+}
+
+fn against<DB: DrawingBackend>(
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    series: &str,
+    variable: &str,
+    label: &str,
+    points: &[(f64, f64, f64)],
+) -> Result<(), String> {
+    root.fill(&WHITE).map_err(err)?;
+    let span = |vals: &mut dyn Iterator<Item = f64>| {
+        let (lo, hi) = vals.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+        if !lo.is_finite() {
+            return 0.0..1.0;
+        }
+        let pad = ((hi - lo) * 0.1).max(hi.abs() * 0.02).max(1e-9);
+        (lo - pad)..(hi + pad)
+    };
+    let x_range = span(&mut points.iter().map(|p| p.0));
+    let y_range = span(&mut points.iter().flat_map(|p| [p.1 - p.2, p.1 + p.2]));
+    let mut chart = ChartBuilder::on(root)
+        .caption(format!("{label} along the {series} series"), ("sans-serif", 24))
+        .margin(20)
+        .x_label_area_size(55)
+        .y_label_area_size(80)
+        .build_cartesian_2d(x_range, y_range)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc(variable)
+        .y_desc(label)
+        .axis_desc_style(("sans-serif", 20))
+        .label_style(("sans-serif", 15))
+        .light_line_style(RGBColor(238, 238, 238))
+        .draw()
+        .map_err(err)?;
+    let color = CLASS_COLOURS[0];
+    chart
+        .draw_series(LineSeries::new(points.iter().map(|p| (p.0, p.1)), color.stroke_width(2)))
+        .map_err(err)?
+        .label("mean over seeds, bars of one standard error")
+        .legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], color.stroke_width(2)));
+    chart.draw_series(points.iter().map(|p| Circle::new((p.0, p.1), 5, color.filled()))).map_err(err)?;
+    chart
+        .draw_series(
+            points.iter().map(|p| PathElement::new([(p.0, p.1 - p.2), (p.0, p.1 + p.2)], color.stroke_width(2))),
+        )
+        .map_err(err)?;
+    legend(&mut chart, SeriesLabelPosition::UpperLeft, 16)
+}

@@ -1,0 +1,378 @@
+//! A study file: variants of a screen (each a scene and its overrides), replicated by seed and
+//! analysed by one pipeline; its series (variants along one variable) and the findings to test
+//! on them. `study plan` lists the runs and their cost, `study run` runs them (resumable, on
+//! several workers), `study export` hands them to GNU parallel or Slurm, `study collect` gathers
+//! their summaries ([`super::collect`]).
+//!
+//! Each run goes to `OUT/variant=V/seed=S/`, simulated, resumed or kept by [`super::execute`],
+//! and its pipeline writes into its `metrics/`.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use serde::Deserialize;
+
+use super::{RunResult, RunSpec};
+use crate::error::{Error, InputError};
+use crate::output::manifest::Status;
+use crate::scene::overrides::{self, Override};
+use crate::sim::RunOptions;
+
+/// A study file (YAML).
+#[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct StudySpec {
+    #[serde(default)]
+    pub description: Option<String>,
+    /// The pipeline every run is analysed with, relative to the study file.
+    pub pipeline: String,
+    /// Its parameters (NAME=VALUE, as `pipeline --set`).
+    #[serde(default)]
+    pub pipeline_set: Vec<String>,
+    /// Overrides every run takes (KEY=VALUE, as `simulate --set`), before the variant's own.
+    #[serde(default)]
+    pub set: Vec<String>,
+    /// The seeds every variant is run with (the scene's `seed`): replicates. Default: the
+    /// scene's own seed, one run per variant.
+    #[serde(default)]
+    pub seeds: Vec<u64>,
+    /// Variant name to its scene and overrides.
+    pub variants: BTreeMap<String, VariantSpec>,
+    /// Series name to the variants it orders along one variable (for figures and findings).
+    #[serde(default)]
+    pub series: BTreeMap<String, SeriesSpec>,
+    /// Finding name to what it claims (checked by `study collect`).
+    #[serde(default)]
+    pub findings: BTreeMap<String, FindingSpec>,
+}
+
+#[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct VariantSpec {
+    /// The scene, relative to the study file.
+    pub scene: String,
+    /// Its overrides (KEY=VALUE), after the study's `set`.
+    #[serde(default)]
+    pub set: Vec<String>,
+}
+
+#[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SeriesSpec {
+    /// The variable and its unit, as the figures' axis says it (e.g. "deck length (cm)").
+    pub variable: String,
+    /// Variant name to its value of the variable.
+    pub points: BTreeMap<String, f64>,
+}
+
+/// A claim the collected table can test: a trend of a metric along a series, or one variant's
+/// metric above another's for each pair.
+#[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct FindingSpec {
+    /// The claim in words.
+    pub text: String,
+    /// A column of the collected table with a `_se` column: a scalar of summary.json
+    /// (`efficiency`, `d50_mm`, ...) or a class's (`class0_partition_oversize`, ...).
+    pub metric: String,
+    /// The metric rises (`increasing`) or falls (`decreasing`) along `series`: tested on its
+    /// last point minus its first.
+    #[serde(default)]
+    pub trend: Option<Trend>,
+    #[serde(default)]
+    pub series: Option<String>,
+    /// Pairs [A, B]: the metric of variant A is greater than B's, for every pair.
+    #[serde(default)]
+    pub greater: Vec<[String; 2]>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum Trend {
+    Increasing,
+    Decreasing,
+}
+
+/// One run of the study.
+#[derive(Debug, Clone)]
+pub struct StudyRun {
+    pub variant: String,
+    /// The seed (`None`: the scene's own).
+    pub seed: Option<u64>,
+    pub spec: RunSpec,
+    /// `check`'s estimate of its particle-steps (an upper bound).
+    pub estimated_particle_steps: f64,
+}
+
+impl StudyRun {
+    /// `variant=V/seed=S` (`seed=scene` without seeds): its directory under the study's, and the
+    /// name `study run --only` takes.
+    pub fn key(&self) -> String {
+        format!("variant={}/seed={}", self.variant, self.seed.map_or("scene".to_string(), |s| s.to_string()))
+    }
+}
+
+/// A planned study.
+#[derive(Debug, Clone)]
+pub struct Study {
+    pub file: PathBuf,
+    pub out: PathBuf,
+    pub spec: StudySpec,
+    pub runs: Vec<StudyRun>,
+}
+
+fn is_identifier(s: &str) -> bool {
+    !s.is_empty() && s.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '.' || c == '-')
+}
+
+/// Reads and plans a study file (every run's scene loaded and checked: a bad override or an
+/// unstable variant stops it before anything runs); runs go under `out`.
+pub fn plan(file: &Path, out: &Path) -> Result<Study, Error> {
+    let text = std::fs::read_to_string(file)
+        .map_err(|e| InputError::new(file, "", format!("cannot read the study file: {e}")))?;
+    let spec: StudySpec = crate::yaml::parse(file, &text)?;
+    let index = crate::yaml::LocationIndex::build(&text);
+    let here = file.parent().unwrap_or(Path::new("."));
+    let fail = |path: &str, why: String| -> Error { InputError::new(file, path, why).at(index.locate(path)).into() };
+    let parse_sets = |path: &str, sets: &[String]| -> Result<Vec<Override>, Error> {
+        sets.iter()
+            .enumerate()
+            .map(|(i, s)| overrides::parse(s).map_err(|e| fail(&format!("{path}[{i}]"), e.message)))
+            .collect()
+    };
+    let common = parse_sets("set", &spec.set)?;
+    if common.iter().any(|o| o.text.starts_with("seed=")) {
+        return Err(fail("set", "the seed is the study's `seeds`, not an override".into()));
+    }
+    let pipeline_sets = spec
+        .pipeline_set
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            crate::pipeline::parse_override(s)
+                .map_err(|_| fail(&format!("pipeline_set[{i}]"), format!("`{s}`: expected NAME=VALUE")))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    if spec.variants.is_empty() {
+        return Err(fail("variants", "expected at least one variant".into()));
+    }
+    let mut seen = std::collections::BTreeSet::new();
+    for (i, s) in spec.seeds.iter().enumerate() {
+        if !seen.insert(s) {
+            return Err(fail(&format!("seeds[{i}]"), format!("seed {s} is listed twice")));
+        }
+    }
+    let seeds: Vec<Option<u64>> =
+        if spec.seeds.is_empty() { vec![None] } else { spec.seeds.iter().map(|s| Some(*s)).collect() };
+    let mut runs = Vec::new();
+    for (name, v) in &spec.variants {
+        let path = format!("variants.{name}");
+        if !is_identifier(name) {
+            return Err(fail(
+                &path,
+                "a variant name is letters, digits, `_`, `-` and `.`: it names a directory".into(),
+            ));
+        }
+        let own = parse_sets(&format!("{path}.set"), &v.set)?;
+        let scene = here.join(&v.scene);
+        for seed in &seeds {
+            let mut sets = common.clone();
+            sets.extend(own.iter().cloned());
+            if let Some(s) = seed {
+                sets.push(overrides::parse(&format!("seed={s}")).expect("a seed override parses"));
+            }
+            let (resolved, _) = crate::scene::load_with(&scene, &sets)?;
+            let check = crate::check::report(&resolved);
+            crate::check::require_stable(&check)
+                .map_err(|e| fail(&path, format!("this variant's scene is refused by the time-step check ({e})")))?;
+            let mut run = StudyRun {
+                variant: name.clone(),
+                seed: *seed,
+                spec: RunSpec {
+                    dir: PathBuf::new(),
+                    scene: scene.clone(),
+                    sets,
+                    pipeline: here.join(&spec.pipeline),
+                    pipeline_sets: pipeline_sets.clone(),
+                },
+                estimated_particle_steps: check.estimated_particle_steps,
+            };
+            run.spec.dir = out.join(run.key());
+            runs.push(run);
+        }
+    }
+    for (name, s) in &spec.series {
+        let path = format!("series.{name}");
+        if s.points.len() < 2 {
+            return Err(fail(&format!("{path}.points"), "a series has at least two variants".into()));
+        }
+        for (v, x) in &s.points {
+            if !spec.variants.contains_key(v) {
+                return Err(fail(&format!("{path}.points.{v}"), format!("`{v}` is not one of the variants")));
+            }
+            if !x.is_finite() {
+                return Err(fail(&format!("{path}.points.{v}"), format!("a finite number, not {x}")));
+            }
+        }
+    }
+    for (name, f) in &spec.findings {
+        let path = format!("findings.{name}");
+        match (&f.trend, &f.series, f.greater.is_empty()) {
+            (Some(_), Some(series), true) => {
+                if !spec.series.contains_key(series) {
+                    return Err(fail(&format!("{path}.series"), format!("`{series}` is not one of the series")));
+                }
+            }
+            (None, None, false) => {
+                for (i, pair) in f.greater.iter().enumerate() {
+                    for v in pair {
+                        if !spec.variants.contains_key(v) {
+                            return Err(fail(
+                                &format!("{path}.greater[{i}]"),
+                                format!("`{v}` is not one of the variants"),
+                            ));
+                        }
+                    }
+                }
+            }
+            _ => {
+                return Err(fail(
+                    &path,
+                    "a finding is either `trend` with `series`, or `greater` (pairs of variants)".into(),
+                ));
+            }
+        }
+    }
+    Ok(Study { file: file.to_path_buf(), out: out.to_path_buf(), spec, runs })
+}
+
+/// Where a run stands: `complete`, `unstable` or `failed` (with the cause), `partial` (a
+/// checkpoint to resume from), `not started`.
+pub fn state(run: &StudyRun) -> String {
+    match super::read_manifest(&run.spec.dir) {
+        None => "not started".into(),
+        Some(m) if m.status == Status::Complete => "complete".into(),
+        Some(m) if m.error.as_deref().is_some_and(super::is_guard_stop) => "unstable".into(),
+        Some(_) if crate::checkpoint::newest_valid(&run.spec.dir).0.is_some() => "partial".into(),
+        Some(_) => "failed".into(),
+    }
+}
+
+/// The runs' table for `study plan`: key, scene, overrides, estimated particle-steps, state.
+pub fn plan_text(study: &Study) -> String {
+    let mut text = String::new();
+    let total: f64 = study.runs.iter().map(|r| r.estimated_particle_steps).sum();
+    text.push_str(&format!(
+        "{} runs ({} variants x {} seeds) under {}\n",
+        study.runs.len(),
+        study.spec.variants.len(),
+        study.spec.seeds.len().max(1),
+        study.out.display()
+    ));
+    for r in &study.runs {
+        let sets: Vec<&str> = r.spec.sets.iter().map(|o| o.text.as_str()).collect();
+        text.push_str(&format!(
+            "  {:<44} {:>9.2e} particle-steps  {:<12} {} {}\n",
+            r.key(),
+            r.estimated_particle_steps,
+            state(r),
+            r.spec.scene.display(),
+            sets.join(" ")
+        ));
+    }
+    text.push_str(&format!(
+        "estimated particle-steps in all: {total:.2e} (upper bounds: every fed particle rides the whole deck); \
+         at 1e7 particle-steps/s per worker, {:.2} worker-hours\n",
+        total / 1e7 / 3600.0
+    ));
+    text
+}
+
+/// Runs the study's runs (all, or the one named by `only`), `jobs` at a time, each simulated,
+/// resumed or kept and then analysed; a run that fails is reported and the others go on. Returns
+/// each run's result in the plan's order (`None`: not run, because of `only` or an interruption).
+pub fn run(
+    study: &Study,
+    jobs: usize,
+    only: Option<&str>,
+    options: &RunOptions,
+) -> Result<Vec<Option<RunResult>>, Error> {
+    let chosen: Vec<usize> = match only {
+        None => (0..study.runs.len()).collect(),
+        Some(key) => {
+            let key = key.trim_end_matches('/');
+            match study.runs.iter().position(|r| r.key() == key) {
+                Some(i) => vec![i],
+                None => {
+                    let keys: Vec<String> = study.runs.iter().map(StudyRun::key).collect();
+                    return Err(InputError::new(
+                        &study.file,
+                        "",
+                        format!("--only {key}: not a run of this study (its runs: {})", keys.join(", ")),
+                    )
+                    .into());
+                }
+            }
+        }
+    };
+    let next = AtomicUsize::new(0);
+    let results: Mutex<Vec<Option<RunResult>>> = Mutex::new(vec![None; study.runs.len()]);
+    let first_error: Mutex<Option<Error>> = Mutex::new(None);
+    let quiet_runs = RunOptions { quiet: options.quiet || jobs > 1, ..options.clone() };
+    let stopped = || options.stop.as_ref().is_some_and(|s| s.load(Ordering::Relaxed) != 0);
+    std::thread::scope(|scope| {
+        for _ in 0..jobs.max(1).min(chosen.len().max(1)) {
+            scope.spawn(|| {
+                loop {
+                    if stopped() || first_error.lock().expect("no worker panics").is_some() {
+                        return;
+                    }
+                    let n = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(&i) = chosen.get(n) else { return };
+                    let r = &study.runs[i];
+                    if !options.quiet {
+                        eprintln!("study: {} ({} of {})", r.key(), n + 1, chosen.len());
+                    }
+                    match super::execute(&r.spec, &quiet_runs) {
+                        Ok(result) => {
+                            if !options.quiet && result.status != "complete" {
+                                eprintln!(
+                                    "study: {}: {} ({})",
+                                    r.key(),
+                                    result.status,
+                                    result.error.as_deref().unwrap_or("")
+                                );
+                            }
+                            let interrupted = result.status == "interrupted";
+                            results.lock().expect("no worker panics")[i] = (!interrupted).then_some(result);
+                        }
+                        Err(e) => {
+                            first_error.lock().expect("no worker panics").get_or_insert(e);
+                        }
+                    }
+                }
+            });
+        }
+    });
+    if let Some(e) = first_error.into_inner().expect("no worker panics") {
+        return Err(e);
+    }
+    let results = results.into_inner().expect("no worker panics");
+    if let Some(signal) = options.stop.as_ref().map(|s| s.load(Ordering::Relaxed)).filter(|s| *s != 0) {
+        return Err(Error::Interrupted {
+            signal: signal as i32,
+            message: "the study was stopped; started again, it resumes its runs from their checkpoints".into(),
+        });
+    }
+    Ok(results)
+}
+
+/// The JSON Schema of study files, as checked in at `schemas/study.schema.json`.
+pub fn json_schema() -> String {
+    let schema = schemars::schema_for!(StudySpec);
+    let mut text = serde_json::to_string_pretty(&schema).expect("a schema serializes");
+    text.push('\n');
+    text
+}

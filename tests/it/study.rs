@@ -1,0 +1,192 @@
+//! A study (tests/studies/tiny.yaml: three plate profiles of the smoke scene on a 3-pitch strip,
+//! two seeds, 1 s each): `study run` on two workers, the collected table read by DuckDB and
+//! polars with the hive layout, the findings' verdicts from the table's numbers by hand, the
+//! same study through GNU parallel giving the same events, and nothing run twice.
+
+use std::path::Path;
+
+use crate::clump_screen::duckdb_rows;
+use crate::common::{python, scratch, screenflow, stderr, stdout};
+
+const STUDY: &str = "tests/studies/tiny.yaml";
+
+fn read_json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))).unwrap()
+}
+
+/// Every run's events, sorted, as DuckDB prints them.
+fn events(dir: &Path) -> Vec<String> {
+    duckdb_rows(dir, "SELECT * FROM read_parquet('RUN/events/*.parquet') ORDER BY ALL")
+}
+
+const RUNS: [&str; 6] = [
+    "variant=plate-10mm/seed=1",
+    "variant=plate-10mm/seed=2",
+    "variant=plate-3mm/seed=1",
+    "variant=plate-3mm/seed=2",
+    "variant=sheet/seed=1",
+    "variant=sheet/seed=2",
+];
+
+#[test]
+fn a_study_runs_collects_and_checks_its_findings() {
+    let out = scratch("study-tiny");
+    let dir = out.to_str().unwrap();
+    let plan = screenflow(&["study", "plan", STUDY, "--out", dir]);
+    assert_eq!(plan.status.code(), Some(0), "{}", stderr(&plan));
+    let listed = stdout(&plan);
+    assert!(listed.starts_with("6 runs (3 variants x 2 seeds)"), "{listed}");
+    assert_eq!(listed.matches("not started").count(), 6, "{listed}");
+
+    let run = screenflow(&["study", "run", STUDY, "--out", dir, "--jobs", "2", "--threads", "1", "--quiet"]);
+    assert_eq!(run.status.code(), Some(0), "{}", stderr(&run));
+    for f in ["study.parquet", "study.csv", "study.md", "findings.csv", "figures/partition-thickness.png"] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+
+    // the hive layout: variant and seed from the path, one row per run, each its summary's
+    let rows = duckdb_rows(
+        &out,
+        "SELECT variant, seed, status, undersize_recovery, undersize_recovery_se, efficiency, d50_mm, class5_partition_oversize \
+         FROM read_parquet('RUN/table/**/*.parquet', hive_partitioning = true) ORDER BY variant, seed",
+    );
+    assert_eq!(rows.len(), 6, "{rows:?}");
+    let mut by_variant: std::collections::BTreeMap<String, Vec<(f64, f64)>> = Default::default();
+    for (row, key) in rows.iter().zip(RUNS) {
+        let v: Vec<&str> = row.split_whitespace().collect();
+        assert_eq!(format!("variant={}/seed={}", v[0], v[1]), key);
+        assert_eq!(v[2], "complete", "{row}");
+        let s = read_json(&out.join(key).join("metrics/summary.json"));
+        let num = |i: usize| v[i].parse::<f64>().unwrap();
+        assert_eq!(num(3), s["undersize_recovery"].as_f64().unwrap(), "{key}");
+        // E is null where the window's oversize held no coarse particle
+        match s["efficiency"].as_f64() {
+            Some(e) => assert_eq!(num(5), e, "{key}"),
+            None => assert_eq!(v[5], "None", "{key}"),
+        }
+        assert_eq!(num(6), s["d50_mm"].as_f64().unwrap(), "{key}");
+        assert_eq!(s["classes"][5]["size_class"], 5);
+        assert_eq!(num(7), s["classes"][5]["partition_oversize"].as_f64().unwrap(), "{key}: class 5");
+        by_variant.entry(v[0].to_string()).or_default().push((num(3), num(4)));
+    }
+    // polars reads the same table
+    let script = format!(
+        "import polars as pl\n\
+         df = pl.scan_parquet('{}/table/**/*.parquet', hive_partitioning=True).select(['variant', 'seed', 'undersize_recovery']).collect().sort(['variant', 'seed'])\n\
+         for r in df.iter_rows(): print(*r)",
+        out.display()
+    );
+    let polars = std::process::Command::new(python()).args(["-c", &script]).output().unwrap();
+    assert!(polars.status.success(), "{}", String::from_utf8_lossy(&polars.stderr));
+    let polars_rows: Vec<String> = String::from_utf8_lossy(&polars.stdout).lines().map(str::to_string).collect();
+    let from_duckdb: Vec<String> = rows
+        .iter()
+        .map(|r| {
+            let v: Vec<&str> = r.split_whitespace().collect();
+            format!("{} {} {}", v[0], v[1], v[3])
+        })
+        .collect();
+    assert_eq!(polars_rows, from_duckdb);
+
+    // the findings, by hand: a variant's mean over its two seeds has se sqrt(se1^2 + se2^2) / 2
+    let mean = |v: &str| {
+        let r = &by_variant[v];
+        ((r[0].0 + r[1].0) / 2.0, r[0].1.hypot(r[1].1) / 2.0)
+    };
+    let ((sheet, se_sheet), (plate, se_plate)) = (mean("sheet"), mean("plate-10mm"));
+    let z_pair = (sheet - plate) / se_sheet.hypot(se_plate);
+    // the trend runs from the thinnest (sheet, 0 mm) to the thickest (10 mm) plate, decreasing
+    let z_trend = -(plate - sheet) / se_plate.hypot(se_sheet);
+    let verdict = |z: f64| {
+        if z > 2.0 {
+            "holds"
+        } else if z < -2.0 {
+            "contradicted"
+        } else {
+            "not resolved"
+        }
+    };
+    let findings =
+        duckdb_rows(&out, "SELECT finding, verdict, z FROM read_parquet('RUN/findings.parquet') ORDER BY finding");
+    assert_eq!(findings.len(), 2, "{findings:?}");
+    for (line, (name, z)) in
+        findings.iter().zip([("sheet_beats_plate", z_pair), ("thicker_plate_passes_less", z_trend)])
+    {
+        let (head, z_written) = line.rsplit_once(' ').unwrap();
+        assert!(head.starts_with(name), "{line}");
+        assert!(head.ends_with(verdict(z)), "{line}: expected {}", verdict(z));
+        assert!((z_written.parse::<f64>().unwrap() - z).abs() < 1e-9 * z.abs().max(1.0), "{line}: z {z}");
+    }
+
+    // a second invocation keeps every run: nothing is simulated again
+    let stamp = |k: &str| std::fs::metadata(out.join(k).join("manifest.json")).unwrap().modified().unwrap();
+    let before: Vec<_> = RUNS.iter().map(|k| stamp(k)).collect();
+    let again = screenflow(&["study", "run", STUDY, "--out", dir, "--quiet"]);
+    assert_eq!(again.status.code(), Some(0), "{}", stderr(&again));
+    assert_eq!(RUNS.iter().map(|k| stamp(k)).collect::<Vec<_>>(), before);
+    assert_eq!(stdout(&screenflow(&["study", "plan", STUDY, "--out", dir])).matches(" complete ").count(), 6);
+
+    // GNU parallel runs the exported job list unchanged, and every run has the same events
+    let other = scratch("study-tiny-parallel");
+    let export = screenflow(&["study", "export", STUDY, "--out", other.to_str().unwrap(), "--to", "gnu-parallel"]);
+    assert_eq!(export.status.code(), Some(0), "{}", stderr(&export));
+    let jobs = std::fs::File::open(other.join("export/parallel.jobs")).unwrap();
+    let parallel = std::process::Command::new("parallel")
+        .args(["--will-cite", "--jobs", "2", "--halt", "now,fail=1"])
+        .stdin(jobs)
+        .output()
+        .expect("GNU parallel is installed (scripts/test.sh installs Debian's parallel)");
+    assert!(parallel.status.success(), "{}", String::from_utf8_lossy(&parallel.stderr));
+    let collect = screenflow(&["study", "collect", STUDY, "--out", other.to_str().unwrap(), "--quiet"]);
+    assert_eq!(collect.status.code(), Some(0), "{}", stderr(&collect));
+    for key in RUNS {
+        assert_eq!(events(&out.join(key)), events(&other.join(key)), "{key}: events differ");
+    }
+    let summaries = |d: &Path| {
+        duckdb_rows(
+            d,
+            "SELECT variant, seed, efficiency, undersize_recovery, d50_mm FROM read_parquet('RUN/study.parquet') ORDER BY ALL",
+        )
+    };
+    assert_eq!(summaries(&out), summaries(&other));
+}
+
+#[test]
+fn a_bad_study_is_refused_naming_the_key() {
+    let dir = scratch("study-bad");
+    let file = dir.join("bad.yaml");
+    let base = std::fs::read_to_string(crate::common::repo().join(STUDY)).unwrap();
+    let base = base.replace("../pipelines/", &format!("{}/tests/pipelines/", crate::common::repo().display()));
+    let base = base.replace("../../scenes/", &format!("{}/scenes/", crate::common::repo().display()));
+    for (what, text, expected) in [
+        (
+            "unknown variant in a series",
+            base.replace("plate-3mm: 3,", "plate-4mm: 3,"),
+            "series.thickness.points.plate-4mm",
+        ),
+        ("a seed as an override", base.replace("outputs.checkpoint.interval_s=0.25]", "seed=3]"), "set"),
+        ("a seed twice", base.replace("seeds: [1, 2]", "seeds: [1, 1]"), "seeds[1]"),
+        (
+            "a finding of neither kind",
+            base.replace("    greater: [[sheet, plate-10mm]]\n", ""),
+            "findings.sheet_beats_plate",
+        ),
+    ] {
+        assert_ne!(text, base, "{what}: the edit applies");
+        std::fs::write(&file, &text).unwrap();
+        let out = screenflow(&["study", "plan", file.to_str().unwrap(), "--out", dir.join("runs").to_str().unwrap()]);
+        assert_eq!(out.status.code(), Some(2), "{what}: {}", stderr(&out));
+        assert!(stderr(&out).contains(expected), "{what}: {}", stderr(&out));
+    }
+    let only = screenflow(&[
+        "study",
+        "run",
+        STUDY,
+        "--out",
+        dir.join("runs").to_str().unwrap(),
+        "--only",
+        "variant=nope/seed=1",
+    ]);
+    assert_eq!(only.status.code(), Some(2), "{}", stderr(&only));
+    assert!(stderr(&only).contains("not a run of this study"), "{}", stderr(&only));
+}
