@@ -88,6 +88,9 @@ pub enum Command {
         /// Where the runs and the report go.
         #[arg(long)]
         out: PathBuf,
+        /// Runs at a time (the base scene's first; each run's cost is its own CPU time).
+        #[arg(long, default_value_t = 1)]
+        jobs: usize,
         /// Worker threads of every run (overrides the scene's `threads`).
         #[arg(long)]
         threads: Option<u32>,
@@ -240,7 +243,7 @@ pub fn run(args: impl IntoIterator<Item = OsString>) -> i32 {
         Command::Pipeline { pipeline, run, out, set, explain, quiet } => {
             pipeline::run(&pipeline, &run, out.as_deref(), &set, explain, quiet)
         }
-        Command::Ladder { file, out, threads, quiet } => ladder::run(&file, &out, threads, quiet),
+        Command::Ladder { file, out, jobs, threads, quiet } => ladder::run(&file, &out, jobs, threads, quiet),
         Command::Study { action } => match action {
             StudyAction::Plan { file, out } => study::plan(&file, &out),
             StudyAction::Run { file, out, jobs, threads, only, quiet } => {

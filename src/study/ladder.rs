@@ -272,24 +272,17 @@ pub fn plan(file: &Path, out: &Path) -> Result<Ladder, Error> {
     Ok(Ladder { runs, points })
 }
 
-/// Runs every run of the ladder (in order; each simulated, resumed or kept), then writes the
-/// report into `out`. A point that cannot run is a row with its cause; the ladder goes on.
-pub fn run(file: &Path, out: &Path, options: &RunOptions) -> Result<PathBuf, Error> {
+/// Runs every run of the ladder (in order, `jobs` at a time; each simulated, resumed or kept),
+/// then writes the report into `out`. A point that cannot run is a row with its cause; the
+/// ladder goes on.
+pub fn run(file: &Path, out: &Path, jobs: usize, options: &RunOptions) -> Result<PathBuf, Error> {
     let ladder = plan(file, out)?;
-    let mut results = Vec::with_capacity(ladder.runs.len());
-    for (i, spec) in ladder.runs.iter().enumerate() {
-        if !options.quiet {
-            eprintln!("ladder: run {} of {}: {}", i + 1, ladder.runs.len(), spec.dir.display());
-        }
-        let result = super::execute(spec, options)?;
-        if result.status == "interrupted" {
-            return Err(Error::Run(format!(
-                "{}; the ladder resumes from there when started again",
-                result.error.unwrap_or_default()
-            )));
-        }
-        results.push(result);
-    }
+    let names: Vec<String> = ladder.runs.iter().map(|r| r.dir.display().to_string()).collect();
+    let runs: Vec<(&str, &RunSpec)> = names.iter().map(String::as_str).zip(&ladder.runs).collect();
+    let results: Vec<RunResult> = super::execute_all("ladder", &runs, jobs, options)?
+        .into_iter()
+        .map(|r| r.expect("every run ran: the ladder was not interrupted"))
+        .collect();
     let per_point: Vec<RunResult> = ladder
         .points
         .iter()

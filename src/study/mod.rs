@@ -15,6 +15,8 @@ pub mod study_figures;
 pub mod sweep;
 
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use serde_json::Value;
 
@@ -60,6 +62,67 @@ fn as_read_back(scene: &crate::scene::Scene) -> Value {
 
 fn is_guard_stop(message: &str) -> bool {
     message.contains("went unstable")
+}
+
+/// Runs `runs` (each named for the log, simulated, resumed or kept, then analysed) on `jobs`
+/// workers, each taking the next in order as it frees up. A run that fails or goes unstable is
+/// a result; an error that is not a run's (bad input, I/O) stops the workers after their
+/// current run and is returned. A signal stops every run at its next step (each checkpoints):
+/// `Error::Interrupted`, and the runs resume when started again. With more than one worker the
+/// runs print no progress.
+pub fn execute_all(
+    what: &str,
+    runs: &[(&str, &RunSpec)],
+    jobs: usize,
+    options: &RunOptions,
+) -> Result<Vec<Option<RunResult>>, Error> {
+    let next = AtomicUsize::new(0);
+    let results: Mutex<Vec<Option<RunResult>>> = Mutex::new(vec![None; runs.len()]);
+    let first_error: Mutex<Option<Error>> = Mutex::new(None);
+    let run_options = RunOptions { quiet: options.quiet || jobs > 1, ..options.clone() };
+    let signal = || options.stop.as_ref().map_or(0, |s| s.load(Ordering::Relaxed));
+    std::thread::scope(|scope| {
+        for _ in 0..jobs.clamp(1, runs.len().max(1)) {
+            scope.spawn(|| {
+                loop {
+                    if signal() != 0 || first_error.lock().expect("no worker panics").is_some() {
+                        return;
+                    }
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    let Some((name, spec)) = runs.get(i) else { return };
+                    if !options.quiet {
+                        eprintln!("{what}: run {} of {}: {name}", i + 1, runs.len());
+                    }
+                    match execute(spec, &run_options) {
+                        Ok(result) => {
+                            if !options.quiet && result.status != "complete" {
+                                eprintln!(
+                                    "{what}: {name}: {} ({})",
+                                    result.status,
+                                    result.error.as_deref().unwrap_or("")
+                                );
+                            }
+                            let interrupted = result.status == "interrupted";
+                            results.lock().expect("no worker panics")[i] = (!interrupted).then_some(result);
+                        }
+                        Err(e) => {
+                            first_error.lock().expect("no worker panics").get_or_insert(e);
+                        }
+                    }
+                }
+            });
+        }
+    });
+    if let Some(e) = first_error.into_inner().expect("no worker panics") {
+        return Err(e);
+    }
+    if signal() != 0 {
+        return Err(Error::Interrupted {
+            signal: signal() as i32,
+            message: format!("the {what} was stopped; started again, it resumes its runs from their checkpoints"),
+        });
+    }
+    Ok(results.into_inner().expect("no worker panics"))
 }
 
 /// Simulates (or resumes, or keeps) the run and runs its pipeline.

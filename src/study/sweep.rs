@@ -9,8 +9,6 @@
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use serde::Deserialize;
 
@@ -98,6 +96,8 @@ pub enum Trend {
 /// One run of the study.
 #[derive(Debug, Clone)]
 pub struct StudyRun {
+    /// `variant=V/seed=S`: [`StudyRun::key`].
+    key: String,
     pub variant: String,
     /// The seed (`None`: the scene's own).
     pub seed: Option<u64>,
@@ -110,7 +110,11 @@ impl StudyRun {
     /// `variant=V/seed=S` (`seed=scene` without seeds): its directory under the study's, and the
     /// name `study run --only` takes.
     pub fn key(&self) -> String {
-        format!("variant={}/seed={}", self.variant, self.seed.map_or("scene".to_string(), |s| s.to_string()))
+        self.key.clone()
+    }
+
+    fn key_str(&self) -> &str {
+        &self.key
     }
 }
 
@@ -187,7 +191,9 @@ pub fn plan(file: &Path, out: &Path) -> Result<Study, Error> {
             let check = crate::check::report(&resolved);
             crate::check::require_stable(&check)
                 .map_err(|e| fail(&path, format!("this variant's scene is refused by the time-step check ({e})")))?;
+            let key = format!("variant={name}/seed={}", seed.map_or("scene".to_string(), |s| s.to_string()));
             let mut run = StudyRun {
+                key,
                 variant: name.clone(),
                 seed: *seed,
                 spec: RunSpec {
@@ -265,7 +271,7 @@ pub fn plan_text(study: &Study) -> String {
     let mut text = String::new();
     let total: f64 = study.runs.iter().map(|r| r.estimated_particle_steps).sum();
     text.push_str(&format!(
-        "{} runs ({} variants x {} seeds) under {}\n",
+        "{} runs ({} variants x {} seed(s)) under {}\n",
         study.runs.len(),
         study.spec.variants.len(),
         study.spec.seeds.len().max(1),
@@ -317,54 +323,11 @@ pub fn run(
             }
         }
     };
-    let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<RunResult>>> = Mutex::new(vec![None; study.runs.len()]);
-    let first_error: Mutex<Option<Error>> = Mutex::new(None);
-    let quiet_runs = RunOptions { quiet: options.quiet || jobs > 1, ..options.clone() };
-    let stopped = || options.stop.as_ref().is_some_and(|s| s.load(Ordering::Relaxed) != 0);
-    std::thread::scope(|scope| {
-        for _ in 0..jobs.max(1).min(chosen.len().max(1)) {
-            scope.spawn(|| {
-                loop {
-                    if stopped() || first_error.lock().expect("no worker panics").is_some() {
-                        return;
-                    }
-                    let n = next.fetch_add(1, Ordering::Relaxed);
-                    let Some(&i) = chosen.get(n) else { return };
-                    let r = &study.runs[i];
-                    if !options.quiet {
-                        eprintln!("study: {} ({} of {})", r.key(), n + 1, chosen.len());
-                    }
-                    match super::execute(&r.spec, &quiet_runs) {
-                        Ok(result) => {
-                            if !options.quiet && result.status != "complete" {
-                                eprintln!(
-                                    "study: {}: {} ({})",
-                                    r.key(),
-                                    result.status,
-                                    result.error.as_deref().unwrap_or("")
-                                );
-                            }
-                            let interrupted = result.status == "interrupted";
-                            results.lock().expect("no worker panics")[i] = (!interrupted).then_some(result);
-                        }
-                        Err(e) => {
-                            first_error.lock().expect("no worker panics").get_or_insert(e);
-                        }
-                    }
-                }
-            });
-        }
-    });
-    if let Some(e) = first_error.into_inner().expect("no worker panics") {
-        return Err(e);
-    }
-    let results = results.into_inner().expect("no worker panics");
-    if let Some(signal) = options.stop.as_ref().map(|s| s.load(Ordering::Relaxed)).filter(|s| *s != 0) {
-        return Err(Error::Interrupted {
-            signal: signal as i32,
-            message: "the study was stopped; started again, it resumes its runs from their checkpoints".into(),
-        });
+    let runs: Vec<(&str, &RunSpec)> = chosen.iter().map(|&i| (study.runs[i].key_str(), &study.runs[i].spec)).collect();
+    let done = super::execute_all("study", &runs, jobs, options)?;
+    let mut results = vec![None; study.runs.len()];
+    for (&i, r) in chosen.iter().zip(done) {
+        results[i] = r;
     }
     Ok(results)
 }

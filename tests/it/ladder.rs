@@ -8,7 +8,7 @@ use crate::common::{scratch, screenflow, stderr};
 #[test]
 fn the_ladder_reports_error_against_run_time() {
     let out = scratch("ladder-smoke");
-    let args = ["ladder", "tests/ladders/smoke.yaml", "--out", out.to_str().unwrap(), "--quiet"];
+    let args = ["ladder", "tests/ladders/smoke.yaml", "--out", out.to_str().unwrap(), "--jobs", "2", "--quiet"];
     let first = screenflow(&args);
     assert_eq!(first.status.code(), Some(0), "{}", stderr(&first));
     for f in ["report.parquet", "report.csv", "report.md", "figures/efficiency.png", "figures/d50_mm.png"] {

@@ -35,7 +35,7 @@ fn a_study_runs_collects_and_checks_its_findings() {
     let plan = screenflow(&["study", "plan", STUDY, "--out", dir]);
     assert_eq!(plan.status.code(), Some(0), "{}", stderr(&plan));
     let listed = stdout(&plan);
-    assert!(listed.starts_with("6 runs (3 variants x 2 seeds)"), "{listed}");
+    assert!(listed.starts_with("6 runs (3 variants x 2 seed(s))"), "{listed}");
     assert_eq!(listed.matches("not started").count(), 6, "{listed}");
 
     let run = screenflow(&["study", "run", STUDY, "--out", dir, "--jobs", "2", "--threads", "1", "--quiet"]);

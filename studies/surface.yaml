@@ -1,0 +1,127 @@
+# The study's twelve surface variants (Table 2): deck length, aperture shape and orientation,
+# open area. Spheres of the class sizes, the study's material and time step, 12 s simulated on a
+# strip about 100-125 mm wide with periodic sides (a whole number of aperture pitches, fed in
+# proportion: docs/error-vs-runtime.md, the width knob), one seed, analysed by
+# pipelines/metrics.yaml (steady window detected).
+#
+#   screenflow study plan studies/surface.yaml --out runs/surface
+#   screenflow study run studies/surface.yaml --out runs/surface --jobs 2 --threads 1
+#
+# Hours of runs, resumable (a complete run is kept, an interrupted one resumes from its
+# checkpoint every 0.5 s); results in docs/study.md.
+description: the pilot screen's surface variants (Table 2), spheres, 12 s on strips
+pipeline: ../pipelines/metrics.yaml
+set: [time.duration_s=12.0, outputs.checkpoint.interval_s=0.5]
+variants:
+  length-60cm: {scene: ../scenes/length-60cm.yaml, set: [fidelity.strip_pitches=5]}
+  length-75cm: {scene: ../scenes/length-75cm.yaml, set: [fidelity.strip_pitches=5]}
+  length-90cm: {scene: ../scenes/length-90cm.yaml, set: [fidelity.strip_pitches=5]}
+  slot-ar2-flow: {scene: ../scenes/slot-ar2-flow.yaml, set: [fidelity.strip_pitches=5]}
+  slot-ar3-flow: {scene: ../scenes/slot-ar3-flow.yaml, set: [fidelity.strip_pitches=5]}
+  slot-ar4-flow: {scene: ../scenes/slot-ar4-flow.yaml, set: [fidelity.strip_pitches=5]}
+  slot-ar2-perp: {scene: ../scenes/slot-ar2-perp.yaml, set: [fidelity.strip_pitches=4]}
+  slot-ar3-perp: {scene: ../scenes/slot-ar3-perp.yaml, set: [fidelity.strip_pitches=3]}
+  slot-ar4-perp: {scene: ../scenes/slot-ar4-perp.yaml, set: [fidelity.strip_pitches=2]}
+  open-area-5x5: {scene: ../scenes/open-area-5x5.yaml, set: [fidelity.strip_pitches=4]}
+  open-area-6x6: {scene: ../scenes/open-area-6x6.yaml, set: [fidelity.strip_pitches=4]}
+  open-area-7x7: {scene: ../scenes/open-area-7x7.yaml, set: [fidelity.strip_pitches=5]}
+series:
+  length:
+    variable: deck length (cm)
+    points: {length-60cm: 60, length-75cm: 75, length-90cm: 90}
+  aspect_flow:
+    variable: aperture aspect ratio, long side along the flow
+    points: {slot-ar2-flow: 2, slot-ar3-flow: 3, slot-ar4-flow: 4}
+  aspect_perp:
+    variable: aperture aspect ratio, long side across the flow
+    points: {slot-ar2-perp: 2, slot-ar3-perp: 3, slot-ar4-perp: 4}
+  open_area:
+    variable: open area (%)
+    points: {open-area-5x5: 11.11, open-area-6x6: 16.00, open-area-7x7: 21.78}
+# The study's qualitative findings that compare variants (pilot-screen.md, last section). Those
+# that compare size classes within one variant (residence rising with size, near-mesh oversize
+# riding longest) are read from each run's residence figure instead.
+findings:
+  length_efficiency:
+    text: a longer deck gives a higher efficiency
+    metric: efficiency
+    series: length
+    trend: increasing
+  length_undersize_mass:
+    text: a longer deck gives more undersize mass
+    metric: undersize_mass_rate_kg_s
+    series: length
+    trend: increasing
+  length_cut_size:
+    text: a longer deck gives a higher cut size
+    metric: d50_mm
+    series: length
+    trend: increasing
+  length_imperfection:
+    text: a longer deck gives a lower imperfection
+    metric: imperfection
+    series: length
+    trend: decreasing
+  length_fines:
+    text: the longer deck's gain is in the finer classes (2.8 mm reports less to oversize)
+    metric: class7_partition_oversize
+    series: length
+    trend: decreasing
+  length_residence_near_mesh:
+    text: longer decks shift the undersize residence time up for near-mesh sizes (9.5 mm)
+    metric: class4_mean_residence_pass_s
+    series: length
+    trend: increasing
+  aspect_flow_efficiency:
+    text: a larger aspect ratio gives a higher efficiency (flow-oriented slots)
+    metric: efficiency
+    series: aspect_flow
+    trend: increasing
+  aspect_perp_efficiency:
+    text: a larger aspect ratio gives a higher efficiency (perpendicular slots)
+    metric: efficiency
+    series: aspect_perp
+    trend: increasing
+  aspect_flow_sharpness:
+    text: a larger aspect ratio gives a sharper partition curve (flow-oriented slots)
+    metric: imperfection
+    series: aspect_flow
+    trend: decreasing
+  aspect_perp_sharpness:
+    text: a larger aspect ratio gives a sharper partition curve (perpendicular slots)
+    metric: imperfection
+    series: aspect_perp
+    trend: decreasing
+  perpendicular_beats_flow:
+    text: slots across the flow beat slots along it at equal aspect ratio
+    metric: efficiency
+    greater: [[slot-ar2-perp, slot-ar2-flow], [slot-ar3-perp, slot-ar3-flow], [slot-ar4-perp, slot-ar4-flow]]
+  perpendicular_longer_residence:
+    text: slots across the flow keep near-mesh undersize (9.5 mm) longer on the deck
+    metric: class4_mean_residence_pass_s
+    greater: [[slot-ar2-perp, slot-ar2-flow], [slot-ar3-perp, slot-ar3-flow], [slot-ar4-perp, slot-ar4-flow]]
+  open_area_efficiency:
+    text: a larger open area gives a higher efficiency
+    metric: efficiency
+    series: open_area
+    trend: increasing
+  open_area_cut_size:
+    text: a larger open area gives a higher cut size
+    metric: d50_mm
+    series: open_area
+    trend: increasing
+  open_area_imperfection:
+    text: a larger open area gives a lower imperfection
+    metric: imperfection
+    series: open_area
+    trend: decreasing
+  open_area_fines:
+    text: a larger open area recovers more fines (2.8 mm reports less to oversize)
+    metric: class7_partition_oversize
+    series: open_area
+    trend: decreasing
+  open_area_residence:
+    text: residence times are longer on the more open surfaces (near-mesh undersize, 9.5 mm)
+    metric: class4_mean_residence_pass_s
+    series: open_area
+    trend: increasing
