@@ -28,7 +28,13 @@ pub fn execute(plan: &Plan) -> Result<Summary, Error> {
     let run_err = |what: &str, e: PolarsError| Error::Run(format!("{what}: {e}"));
 
     let classes = class_table(plan).map_err(|e| run_err("reading the size classes", e))?;
-    let mut ctx = Ctx { run: &plan.run, classes, results: HashMap::new(), owners: HashMap::new() };
+    let mut ctx = Ctx {
+        run: &plan.run,
+        classes,
+        results: HashMap::new(),
+        owners: HashMap::new(),
+        events_frame: Default::default(),
+    };
     let mut written: Vec<PathBuf> = Vec::new();
 
     for step in &plan.steps {

@@ -85,13 +85,26 @@ pub struct Ctx<'a> {
     pub results: HashMap<String, StepResult>,
     /// Which step made each table.
     pub owners: HashMap<String, String>,
+    /// The events input, read at its first use: every step that takes it reads this frame
+    /// instead of the files again (decoding the parts, above all the `event` dictionary to
+    /// strings, was most of a pipeline's time on a large run).
+    pub events_frame: std::cell::OnceCell<DataFrame>,
 }
 
 impl Ctx<'_> {
     /// A table by name: an input (scanned lazily) or an earlier step's table.
     pub fn table(&self, name: &str) -> PolarsResult<LazyFrame> {
         match name {
-            "events" => self.run.events.scan(),
+            "events" => {
+                let df = match self.events_frame.get() {
+                    Some(df) => df,
+                    None => {
+                        let df = self.run.events.scan()?.collect()?;
+                        self.events_frame.get_or_init(|| df)
+                    }
+                };
+                Ok(df.clone().lazy())
+            }
             "states" => {
                 self.run.states.as_ref().ok_or_else(|| polars_err!(ComputeError: "the run has no states table"))?.scan()
             }
