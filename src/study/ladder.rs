@@ -21,8 +21,7 @@ use serde::Deserialize;
 use serde_json::Value;
 
 use super::{RunResult, RunSpec};
-use crate::error::{Error, InputError};
-use crate::scene::overrides::{self, Override};
+use crate::error::Error;
 use crate::sim::RunOptions;
 
 /// A ladder file (YAML).
@@ -144,34 +143,14 @@ impl Metric {
 /// The scalar metrics of the report, as summary.json names them.
 pub const METRICS: [&str; 6] = ["efficiency", "undersize_recovery", "d25_mm", "d50_mm", "d75_mm", "imperfection"];
 
-fn is_identifier(s: &str) -> bool {
-    !s.is_empty() && s.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '.' || c == '-')
-}
-
 /// Reads and plans a ladder file; runs go under `out`.
 pub fn plan(file: &Path, out: &Path) -> Result<Ladder, Error> {
-    let text = std::fs::read_to_string(file)
-        .map_err(|e| InputError::new(file, "", format!("cannot read the ladder file: {e}")))?;
-    let spec: LadderSpec = crate::yaml::parse(file, &text)?;
-    let index = crate::yaml::LocationIndex::build(&text);
-    let here = file.parent().unwrap_or(Path::new("."));
-    let fail = |path: &str, why: String| -> Error { InputError::new(file, path, why).at(index.locate(path)).into() };
-    let parse_sets = |path: &str, sets: &[String]| -> Result<Vec<Override>, Error> {
-        sets.iter()
-            .enumerate()
-            .map(|(i, s)| overrides::parse(s).map_err(|e| fail(&format!("{path}[{i}]"), e.message)))
-            .collect()
-    };
+    let f: super::SpecFile<LadderSpec> = super::SpecFile::read(file, "the ladder file")?;
+    let (spec, here) = (&f.spec, &f.here);
+    let fail = |path: &str, why: String| f.fail(path, why);
+    let parse_sets = |path: &str, sets: &[String]| f.scene_sets(path, sets);
+    let parse_pipeline_sets = |path: &str, sets: &[String]| f.pipeline_sets(path, sets);
     let common = parse_sets("set", &spec.set)?;
-    let parse_pipeline_sets = |path: &str, sets: &[String]| -> Result<Vec<(String, String)>, Error> {
-        sets.iter()
-            .enumerate()
-            .map(|(i, s)| {
-                crate::pipeline::parse_override(s)
-                    .map_err(|_| fail(&format!("{path}[{i}]"), format!("`{s}`: expected NAME=VALUE")))
-            })
-            .collect()
-    };
     let pipeline_sets = parse_pipeline_sets("pipeline_set", &spec.pipeline_set)?;
     let scene = here.join(&spec.scene);
     let pipeline = here.join(&spec.pipeline);
@@ -184,7 +163,7 @@ pub fn plan(file: &Path, out: &Path) -> Result<Ladder, Error> {
     let mut points = Vec::new();
     for (knob, k) in &spec.knobs {
         let path = format!("knobs.{knob}");
-        if !is_identifier(knob) {
+        if !super::is_identifier(knob) {
             return Err(fail(&path, "a knob name is letters, digits, `_`, `-` and `.`: it names a directory".into()));
         }
         if knob == "reference" {
@@ -199,7 +178,7 @@ pub fn plan(file: &Path, out: &Path) -> Result<Ladder, Error> {
         for (level, level_spec) in &k.levels {
             let lpath = format!("{path}.levels.{level}");
             let (sets, own_pipeline_sets, until_s) = level_spec.parts();
-            if !is_identifier(level) {
+            if !super::is_identifier(level) {
                 return Err(fail(
                     &lpath,
                     "a level name is letters, digits, `_`, `-` and `.`: it names a directory".into(),

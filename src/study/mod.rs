@@ -25,6 +25,60 @@ use crate::output::manifest::{Manifest, Status};
 use crate::scene::overrides::Override;
 use crate::sim::{self, RunOptions, SceneSource};
 
+/// A ladder or study file read and parsed, with what its plan needs to name a key of it in an
+/// error (file, line, column, YAML path) and to read its overrides.
+pub(crate) struct SpecFile<T> {
+    pub spec: T,
+    /// Its folder: the scenes and pipeline it names are relative to it.
+    pub here: PathBuf,
+    file: PathBuf,
+    index: crate::yaml::LocationIndex,
+}
+
+impl<T: serde::de::DeserializeOwned> SpecFile<T> {
+    /// Reads `file`; `what` names it in the error when it cannot be read (`the ladder file`).
+    pub fn read(file: &Path, what: &str) -> Result<Self, Error> {
+        let text = std::fs::read_to_string(file)
+            .map_err(|e| crate::error::InputError::new(file, "", format!("cannot read {what}: {e}")))?;
+        let spec: T = crate::yaml::parse(file, &text)?;
+        Ok(SpecFile {
+            spec,
+            here: file.parent().unwrap_or(Path::new(".")).to_path_buf(),
+            file: file.to_path_buf(),
+            index: crate::yaml::LocationIndex::build(&text),
+        })
+    }
+
+    /// An input error at the YAML path `path` of the file.
+    pub fn fail(&self, path: &str, why: String) -> Error {
+        crate::error::InputError::new(&self.file, path, why).at(self.index.locate(path)).into()
+    }
+
+    /// Scene overrides (KEY=VALUE) of the list at `path`.
+    pub fn scene_sets(&self, path: &str, sets: &[String]) -> Result<Vec<Override>, Error> {
+        sets.iter()
+            .enumerate()
+            .map(|(i, s)| crate::scene::overrides::parse(s).map_err(|e| self.fail(&format!("{path}[{i}]"), e.message)))
+            .collect()
+    }
+
+    /// Pipeline parameters (NAME=VALUE) of the list at `path`.
+    pub fn pipeline_sets(&self, path: &str, sets: &[String]) -> Result<Vec<(String, String)>, Error> {
+        sets.iter()
+            .enumerate()
+            .map(|(i, s)| {
+                crate::pipeline::parse_override(s)
+                    .map_err(|_| self.fail(&format!("{path}[{i}]"), format!("`{s}`: expected NAME=VALUE")))
+            })
+            .collect()
+    }
+}
+
+/// A knob, level or variant name: it names a directory.
+pub(crate) fn is_identifier(s: &str) -> bool {
+    !s.is_empty() && s.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '.' || c == '-')
+}
+
 /// One run of a study: where it goes and what it is.
 #[derive(Debug, Clone)]
 pub struct RunSpec {

@@ -15,7 +15,7 @@ use serde::Deserialize;
 use super::{RunResult, RunSpec};
 use crate::error::{Error, InputError};
 use crate::output::manifest::Status;
-use crate::scene::overrides::{self, Override};
+use crate::scene::overrides;
 use crate::sim::RunOptions;
 
 /// A study file (YAML).
@@ -127,38 +127,18 @@ pub struct Study {
     pub runs: Vec<StudyRun>,
 }
 
-fn is_identifier(s: &str) -> bool {
-    !s.is_empty() && s.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '.' || c == '-')
-}
-
 /// Reads and plans a study file (every run's scene loaded and checked: a bad override or an
 /// unstable variant stops it before anything runs); runs go under `out`.
 pub fn plan(file: &Path, out: &Path) -> Result<Study, Error> {
-    let text = std::fs::read_to_string(file)
-        .map_err(|e| InputError::new(file, "", format!("cannot read the study file: {e}")))?;
-    let spec: StudySpec = crate::yaml::parse(file, &text)?;
-    let index = crate::yaml::LocationIndex::build(&text);
-    let here = file.parent().unwrap_or(Path::new("."));
-    let fail = |path: &str, why: String| -> Error { InputError::new(file, path, why).at(index.locate(path)).into() };
-    let parse_sets = |path: &str, sets: &[String]| -> Result<Vec<Override>, Error> {
-        sets.iter()
-            .enumerate()
-            .map(|(i, s)| overrides::parse(s).map_err(|e| fail(&format!("{path}[{i}]"), e.message)))
-            .collect()
-    };
+    let f: super::SpecFile<StudySpec> = super::SpecFile::read(file, "the study file")?;
+    let (spec, here) = (&f.spec, &f.here);
+    let fail = |path: &str, why: String| f.fail(path, why);
+    let parse_sets = |path: &str, sets: &[String]| f.scene_sets(path, sets);
     let common = parse_sets("set", &spec.set)?;
     if common.iter().any(|o| o.text.starts_with("seed=")) {
         return Err(fail("set", "the seed is the study's `seeds`, not an override".into()));
     }
-    let pipeline_sets = spec
-        .pipeline_set
-        .iter()
-        .enumerate()
-        .map(|(i, s)| {
-            crate::pipeline::parse_override(s)
-                .map_err(|_| fail(&format!("pipeline_set[{i}]"), format!("`{s}`: expected NAME=VALUE")))
-        })
-        .collect::<Result<Vec<_>, _>>()?;
+    let pipeline_sets = f.pipeline_sets("pipeline_set", &spec.pipeline_set)?;
     if spec.variants.is_empty() {
         return Err(fail("variants", "expected at least one variant".into()));
     }
@@ -173,7 +153,7 @@ pub fn plan(file: &Path, out: &Path) -> Result<Study, Error> {
     let mut runs = Vec::new();
     for (name, v) in &spec.variants {
         let path = format!("variants.{name}");
-        if !is_identifier(name) {
+        if !super::is_identifier(name) {
             return Err(fail(
                 &path,
                 "a variant name is letters, digits, `_`, `-` and `.`: it names a directory".into(),
@@ -251,7 +231,7 @@ pub fn plan(file: &Path, out: &Path) -> Result<Study, Error> {
             }
         }
     }
-    Ok(Study { file: file.to_path_buf(), out: out.to_path_buf(), spec, runs })
+    Ok(Study { file: file.to_path_buf(), out: out.to_path_buf(), spec: spec.clone(), runs })
 }
 
 /// Where a run stands: `complete`, `unstable` or `failed` (with the cause), `partial` (a
