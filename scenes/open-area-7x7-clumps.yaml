@@ -3,7 +3,7 @@
 # (scenes/templates/, mass shares 0.34 / 0.33 / 0.33), each scaled so that its sieve size is the
 # class size (docs/clumps.md). The study's time step holds: the templates' smallest spheres
 # (radius 0.2 of the intermediate dimension) keep the Rayleigh time above 4 x 5 us.
-# Study variant open-area-7x7 (shared/reference/pilot-screen.md, Table 2), spheres of the class sizes. Values marked CHOICE are not stated by the study: they are ours, kept as
+# Study variant open-area-7x7 (docs/pilot-screen.md, Table 2), spheres of the class sizes. Values marked CHOICE are not stated by the study: they are ours, kept as
 # parameters. Everything else is the study's Table 1 and machine description.
 name: open-area-7x7-clumps
 description: >

@@ -1,4 +1,4 @@
-# The pilot screen of the study (shared/reference/pilot-screen.md), base case, with spheres of
+# The pilot screen of the study (docs/pilot-screen.md), base case, with spheres of
 # the class sizes. Values marked CHOICE are not stated by the study: they are ours, kept as
 # parameters. Everything else is the study's Table 1 and machine description.
 name: pilot-90cm

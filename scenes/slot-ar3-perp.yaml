@@ -1,4 +1,4 @@
-# Study variant slot-ar3-perp (shared/reference/pilot-screen.md, Table 2), spheres of the class sizes. Values marked CHOICE are not stated by the study: they are ours, kept as
+# Study variant slot-ar3-perp (docs/pilot-screen.md, Table 2), spheres of the class sizes. Values marked CHOICE are not stated by the study: they are ours, kept as
 # parameters. Everything else is the study's Table 1 and machine description.
 name: slot-ar3-perp
 description: >

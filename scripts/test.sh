@@ -19,7 +19,6 @@ if [ -n "$missing" ]; then
   $sudo apt-get update -q
   $sudo env DEBIAN_FRONTEND=noninteractive apt-get install -y -q $missing
 fi
-cargo test --locked "$@"
-# The solver core (dem/) is a crate of its own until it moves into src/: its physics tests run
-# optimized.
-cargo test --release --manifest-path dem/Cargo.toml "$@"
+# Both members of the workspace: screenflow and its solver core (dem/, built optimized by the dev
+# profile, so its physics tests run at speed)
+cargo test --workspace --locked "$@"

@@ -5,7 +5,6 @@
 //! table written is a complete Parquet file or not visible at all; the same scene and seed give
 //! the same events on 1 or 2 threads.
 
-pub mod check;
 pub mod checkpoint;
 pub mod cli;
 pub mod clump;

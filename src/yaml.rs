@@ -43,8 +43,39 @@ pub fn parse<T: DeserializeOwned>(file: &Path, text: &str) -> Result<T, InputErr
         let location = err.location().map(|l| (l.line(), l.column())).filter(|l| l.0 > 0);
         // serde_path_to_error writes `?` for a segment it could not name (a syntax error).
         let path = yaml_path.split('.').take_while(|s| *s != "?" && !s.is_empty()).collect::<Vec<_>>().join(".");
-        InputError::new(file, path, saphyr_message(&err)).at(location)
+        let message = saphyr_message(&err);
+        if message.starts_with(BESIDE_A_KIND) {
+            if let Some(e) = key_beside_kind(file, text, &path) {
+                return e;
+            }
+        }
+        InputError::new(file, path, message).at(location)
     })
+}
+
+/// What serde says of a mapping that holds a kind's tag and another key
+/// (`layout: {count: {...}, bogus_mm: 1}`): it names neither the key nor its place.
+const BESIDE_A_KIND: &str = "expected end of mapping after enum variant value";
+
+/// The error for a key beside the tag of a kind (an externally tagged enum) at `kind_path`
+/// (`deck.apertures.layout.count`): the key named, at its own line and column.
+fn key_beside_kind(file: &Path, text: &str, kind_path: &str) -> Option<InputError> {
+    let cut = kind_path.rfind('.')?;
+    let (parent, kind) = (&kind_path[..cut], &kind_path[cut + 1..]);
+    let index = LocationIndex::build(text);
+    let (key, location) = index.keys_of(parent).into_iter().find(|(k, _)| k != kind)?;
+    let name = parent.rsplit(['.', '[']).next().unwrap_or(parent);
+    Some(
+        InputError::new(
+            file,
+            format!("{parent}.{key}"),
+            format!(
+                "unknown key `{key}` beside `{kind}`: `{name}` takes one key, its kind (here `{kind}`), with the \
+                 kind's settings inside it"
+            ),
+        )
+        .at(Some(location)),
+    )
 }
 
 /// The error's own words, without the source snippet (our message carries line and column).
@@ -100,6 +131,22 @@ impl LocationIndex {
             }
             Node::Leaf => {}
         }
+    }
+
+    /// The keys of the mapping at `yaml_path` with their locations, in the order of the file.
+    pub fn keys_of(&self, yaml_path: &str) -> Vec<(String, (u64, u64))> {
+        let prefix = if yaml_path.is_empty() { String::new() } else { format!("{yaml_path}.") };
+        let mut keys: Vec<(String, (u64, u64))> = self
+            .by_path
+            .iter()
+            .filter_map(|(p, l)| {
+                p.strip_prefix(&prefix)
+                    .filter(|k| !k.is_empty() && !k.contains(['.', '[']))
+                    .map(|k| (k.to_string(), *l))
+            })
+            .collect();
+        keys.sort_by_key(|(_, l)| *l);
+        keys
     }
 
     /// Line and column of the node at `yaml_path`, or of its nearest ancestor that exists.

@@ -14,7 +14,7 @@ cp "$bench/in.bench" "$bench/bed-$bed.data" "$tmp/"
 out=$tmp/results.txt
 for r in $(seq "$reps"); do
   for t in "${threads[@]}"; do
-    line=$(./target/release/examples/bed "$bench/bed-$bed.csv" --steps "$steps" --threads "$t" 2>/dev/null)
+    line=$(../target/release/examples/bed "$bench/bed-$bed.csv" --steps "$steps" --threads "$t" 2>/dev/null)
     rate=$(echo "$line" | grep -oE '[0-9.]+e[0-9]+ particle-steps/s' | cut -d' ' -f1)
     cpu=$(echo "$line" | grep -oE '[0-9.]+e[0-9]+ per cpu-second' | cut -d' ' -f1)
     echo "dem $t $rate $cpu $(cut -d' ' -f1 /proc/loadavg)" | tee -a "$out"

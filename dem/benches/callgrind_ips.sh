@@ -11,7 +11,7 @@ tmp=$(mktemp -d); cp "$bench/in.bench" "$bench/bed-$bed.data" "$tmp/"
 np=$(($(wc -l < "$bench/bed-$bed.csv") - 1))
 ir() { grep -oE 'Collected : [0-9]+' "$1" | awk '{print $3}'; }
 for n in $n1 $n2; do
-  valgrind --tool=callgrind --callgrind-out-file="$tmp/d.$n" ./target/release/examples/bed "$bench/bed-$bed.csv" --steps "$n" --threads 1 > /dev/null 2> "$tmp/d.$n.log"
+  valgrind --tool=callgrind --callgrind-out-file="$tmp/d.$n" ../target/release/examples/bed "$bench/bed-$bed.csv" --steps "$n" --threads 1 > /dev/null 2> "$tmp/d.$n.log"
   (cd "$tmp" && valgrind --tool=callgrind --callgrind-out-file="l.$n" lmp -in in.bench -var data "bed-$bed.data" -var nsteps "$n" -screen none -log none > /dev/null 2> "l.$n.log")
 done
 python3 -c "

@@ -1,4 +1,5 @@
-//! The dense vibrated bed benchmark of shared/bench/README.md.
+//! The dense vibrated bed benchmark, the work LAMMPS runs in benches/compare-lammps.sh (the
+//! packings are scenes/data/bed-*.csv.zst, uncompressed).
 //!
 //! `cargo run --release --example bed -- BED.csv [--steps N] [--threads T] [--box LX,LY] [--skin S]`
 //!

@@ -1,4 +1,4 @@
-//! Rigid multi-sphere bodies (clumps) as LIGGGHTS `fix multisphere` (validation.md §2):
+//! Rigid multi-sphere bodies (clumps) as LIGGGHTS `fix multisphere` (docs/validation.md §2):
 //! [`BodyInit`] to insert one, [`BodySet`] the struct of arrays of their state.
 //!
 //! A body is a rigid set of sub-spheres. The sub-spheres live in the [`crate::ParticleSet`]
@@ -163,7 +163,7 @@ impl BodySet {
         if self.member_start.is_empty() {
             self.member_start.push(0);
         }
-        let a = crate::integrate::rigid_richardson::rotation(q);
+        let a = glam::DMat3::from_quat(q);
         for (k, &(off, _)) in b.spheres.iter().enumerate() {
             self.member.push(first + k as u32);
             self.offset.push(off);

@@ -2,7 +2,7 @@
 //!
 //! Promises:
 //! * The contact law is LIGGGHTS' `pair gran model hertz tangential history
-//!   rolling_friction cdt|epsd2` (shared/reference/validation.md §1), integrated by velocity
+//!   rolling_friction cdt|epsd2` (docs/validation.md §1), integrated by velocity
 //!   Verlet in the LIGGGHTS order (damping and shear increments on half-step velocities).
 //! * The same input gives bit-identical results on any number of rayon threads.
 //! * Stepping never fails; [`World::check`] is the guard; only loaders return errors.
@@ -21,7 +21,9 @@ pub mod contact;
 pub mod guard;
 pub mod integrate;
 pub mod neighbor;
+mod parallel;
 pub mod particle;
+pub mod rounding;
 pub mod snapshot;
 pub mod wall;
 pub mod world;
@@ -34,5 +36,6 @@ pub use neighbor::Periodicity;
 pub use particle::csv::{CsvError, load_particles_csv};
 pub use particle::{ParticleId, ParticleInit, ParticleSet};
 pub use snapshot::{SNAPSHOT_MAGIC, SNAPSHOT_VERSION, SnapshotError};
+pub use wall::WallState;
 pub use wall::{AaBox, Motion, Plane, Wall, WallContact, WallGeometry, WallShape};
-pub use world::{ContactStats, StageTimes, WallState, World, WorldConfig};
+pub use world::{ContactStats, StageTimes, World, WorldConfig};

@@ -38,10 +38,14 @@ use glam::{DQuat, DVec3};
 
 use crate::body::{BodySet, NO_BODY};
 use crate::neighbor::blocks::MAX_BLOCKS;
+use crate::neighbor::rebuild::Neighbors;
 use crate::neighbor::{Blocks, Carried, Pair, PairConst, PairList, Periodicity};
+use crate::parallel::PCHUNK;
 use crate::particle::ParticleSet;
+use crate::wall::WallState;
+use crate::wall::pass::ChunkScratch;
 use crate::wall::{AaBox, Motion, Plane, WallShape};
-use crate::world::{ChunkScratch, Neighbors, PCHUNK, WallState, World};
+use crate::world::World;
 
 /// First bytes of every snapshot.
 pub const SNAPSHOT_MAGIC: [u8; 8] = *b"DEMSNAP\0";
@@ -237,6 +241,7 @@ impl World {
         }
         self.nb = s.nb;
         self.scratch = s.scratch;
+        self.wall_near.clear();
         Ok(())
     }
 }

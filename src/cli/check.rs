@@ -2,9 +2,9 @@
 
 use std::path::Path;
 
-use crate::check;
 use crate::error::Error;
 use crate::scene;
+use crate::scene::check;
 
 pub fn run(path: &Path, set: &[String], json: bool) -> Result<(), Error> {
     let overrides = set.iter().map(|s| scene::overrides::parse(s)).collect::<Result<Vec<_>, _>>()?;

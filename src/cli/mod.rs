@@ -94,6 +94,10 @@ pub enum Command {
         /// Worker threads of every run (overrides the scene's `threads`).
         #[arg(long)]
         threads: Option<u32>,
+        /// Write the report of the points done so far (complete, unstable or recorded) and run
+        /// nothing; the others are rows with their state. Safe beside a running ladder.
+        #[arg(long)]
+        report_only: bool,
         /// No progress bars or log lines.
         #[arg(long)]
         quiet: bool,
@@ -243,7 +247,9 @@ pub fn run(args: impl IntoIterator<Item = OsString>) -> i32 {
         Command::Pipeline { pipeline, run, out, set, explain, quiet } => {
             pipeline::run(&pipeline, &run, out.as_deref(), &set, explain, quiet)
         }
-        Command::Ladder { file, out, jobs, threads, quiet } => ladder::run(&file, &out, jobs, threads, quiet),
+        Command::Ladder { file, out, jobs, threads, report_only, quiet } => {
+            ladder::run(&file, &out, jobs, threads, report_only, quiet)
+        }
         Command::Study { action } => match action {
             StudyAction::Plan { file, out } => study::plan(&file, &out),
             StudyAction::Run { file, out, jobs, threads, only, quiet } => {

@@ -3,7 +3,7 @@
 //! spheres over each grid point cut the vertical line in intervals whose union is integrated in
 //! z exactly (length, first and second moments). The x^2 and y^2 moments carry the midpoint
 //! rule's cell correction h^2/12. With 40 grid cells per radius of the smallest sphere the
-//! volume of a single sphere is within 0.02 % (validation.md 2.2 asks for < 0.1 %).
+//! volume of a single sphere is within 0.02 % (docs/validation.md §2.2 asks for < 0.1 %).
 //! Principal moments and axes come from nalgebra's symmetric eigen-decomposition.
 
 use glam::{DMat3, DVec3};
@@ -159,7 +159,7 @@ mod tests {
         assert!((p.centre_of_mass - DVec3::new(0.1, -0.2, 0.3)).length() < 1e-6);
         let i = 0.4 * v * 0.25;
         for k in 0..3 {
-            // within 0.1 %, the accuracy validation.md 2.2 asks of mass properties
+            // within 0.1 %, the accuracy docs/validation.md §2.2 asks of mass properties
             assert!(
                 (p.principal_moments_per_density[k] / i - 1.0).abs() < 1e-3,
                 "{:?}",
@@ -169,7 +169,7 @@ mod tests {
         assert!((p.bounding_radius - 0.5).abs() < 1e-12);
     }
 
-    /// validation.md T18: two spheres of radius R with centres d = R apart:
+    /// docs/validation.md §6 T18: two spheres of radius R with centres d = R apart:
     /// V = 2 (4/3) pi R^3 - pi (4R + d)(2R - d)^2 / 12 = 7.0686 R^3.
     #[test]
     fn two_overlapping_spheres_count_the_lens_once() {

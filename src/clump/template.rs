@@ -1,8 +1,9 @@
 //! Multi-sphere clump templates: the LIGGGHTS `particletemplate/multisphere` text format.
 //!
 //! One sphere per line, `x y z r` separated by whitespace; `#` starts a comment; blank lines are
-//! ignored (validation.md 2.1). A template is a shape: it is scaled to its class size later, so
-//! its units do not matter. An optional `scale` multiplies positions and radii, as in LIGGGHTS.
+//! ignored (docs/validation.md §2.1). A template is a shape: it is scaled to its class size
+//! later, so its units do not matter. An optional `scale` multiplies positions and radii, as
+//! in LIGGGHTS.
 
 use std::path::Path;
 

@@ -4,9 +4,16 @@
 //! its edge at the smaller y. Openings are axis-aligned rectangles of `opening_u x opening_v`
 //! centred at `first_u + i pitch_u, first_v + j pitch_v`.
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-use crate::scene::raw::ApertureShape;
+/// The shape of an aperture (a scene's `deck.apertures.shape`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, JsonSchema, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ApertureShape {
+    Square,
+    Rectangular,
+}
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ApertureLattice {

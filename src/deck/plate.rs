@@ -24,10 +24,11 @@
 //! centre in the hole has one closest point on each side's rim-wall-rim chain: the top rim, the
 //! wall's face or the bottom rim, found by projecting onto the wall's line and clamping.
 
+use dem::rounding::{ceil, floor};
 use glam::DVec3;
 
+use super::Deck;
 use crate::deck::ApertureLattice;
-use crate::scene::model::Deck;
 
 /// One contact of a sphere with the deck, in the deck frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -99,6 +100,8 @@ pub struct Plate {
     panels_along: u32,
     panels_across: u32,
     panels: Vec<ApertureLattice>,
+    /// tan(taper) of each panel's openings ([`Hole::widening`]).
+    widening: Vec<f64>,
     /// First global hole index of each panel.
     panel_first_hole: Vec<u64>,
     /// The most any opening widens at the bottom face, m (0 without taper).
@@ -126,6 +129,7 @@ impl Plate {
             panels_along: deck.panels_along,
             panels_across: deck.panels_across,
             panels: deck.panels.clone(),
+            widening: deck.panels.iter().map(|p| p.taper_rad.tan()).collect(),
             panel_first_hole,
             max_bottom_widening_m: deck
                 .panels
@@ -140,15 +144,15 @@ impl Plate {
     /// features are found in (0 without periodic sides: the plate is where it is).
     #[inline]
     fn periodic_shift(&self, y: f64) -> f64 {
-        if self.periodic_across { (y / self.width_m).floor() * self.width_m } else { 0.0 }
+        if self.periodic_across { floor(y / self.width_m) * self.width_m } else { 0.0 }
     }
 
     /// Calls `f` for every aperture whose rectangle meets [x_lo, x_hi] x [y_lo, y_hi].
     pub fn holes_near(&self, x_lo: f64, x_hi: f64, y_lo: f64, y_hi: f64, mut f: impl FnMut(Hole)) {
-        let pi_lo = ((x_lo / self.panel_length_m).floor().max(0.0)) as i64;
-        let pi_hi = ((x_hi / self.panel_length_m).floor() as i64).min(i64::from(self.panels_along) - 1);
-        let pj_lo = ((y_lo / self.panel_width_m).floor().max(0.0)) as i64;
-        let pj_hi = ((y_hi / self.panel_width_m).floor() as i64).min(i64::from(self.panels_across) - 1);
+        let pi_lo = (floor(x_lo / self.panel_length_m).max(0.0)) as i64;
+        let pi_hi = (floor(x_hi / self.panel_length_m) as i64).min(i64::from(self.panels_along) - 1);
+        let pj_lo = (floor(y_lo / self.panel_width_m).max(0.0)) as i64;
+        let pj_hi = (floor(y_hi / self.panel_width_m) as i64).min(i64::from(self.panels_across) - 1);
         for pi in pi_lo..=pi_hi {
             for pj in pj_lo..=pj_hi {
                 let panel = (pi as u32 * self.panels_across + pj as u32) as usize;
@@ -158,8 +162,8 @@ impl Plate {
                 let (ha, hc) = (0.5 * lattice.opening_along_m, 0.5 * lattice.opening_across_m);
                 let range = |lo: f64, hi: f64, first: f64, pitch: f64, half: f64, n: u32| {
                     // centres c_k = first + k pitch; the opening [c_k - half, c_k + half] meets [lo, hi]
-                    let k_lo = ((lo - half - first) / pitch).ceil().max(0.0) as i64;
-                    let k_hi = (((hi + half - first) / pitch).floor() as i64).min(i64::from(n) - 1);
+                    let k_lo = ceil((lo - half - first) / pitch).max(0.0) as i64;
+                    let k_hi = (floor((hi + half - first) / pitch) as i64).min(i64::from(n) - 1);
                     k_lo..=k_hi
                 };
                 for a in range(
@@ -186,7 +190,7 @@ impl Plate {
                             x1: cx + ha,
                             y0: cy - hc,
                             y1: cy + hc,
-                            widening: lattice.taper_rad.tan(),
+                            widening: self.widening[panel],
                         });
                     }
                 }
@@ -259,6 +263,22 @@ impl Plate {
         let back =
             c.y >= 0.0 && c.y <= self.width_m && c.z > -t && c.z < self.back_wall_height_m && c.x >= 0.0 && c.x < r;
         !near_plate && !(side_span && (low_y || high_y)) && !back
+    }
+
+    /// Whether a sphere of radius `r` centred within `m` of `c` can touch the plate or a wall:
+    /// only near the plate's slab, beside a side wall below its top, or before the back wall
+    /// below its top (the regions [`Plate::contacts`] looks in, grown by `m`, their extents
+    /// along the walls left out). Across a periodic strip the answer does not depend on y.
+    pub fn may_touch(&self, c: DVec3, r: f64, m: f64) -> bool {
+        let (t, reach) = (self.thickness_m, r + m);
+        let plate = c.z < reach && c.z > -t - reach;
+        let beside_walls = c.z > -t - m;
+        let sides = !self.periodic_across
+            && beside_walls
+            && c.z < self.side_wall_height_m + m
+            && (c.y < reach || c.y > self.width_m - reach);
+        let back = beside_walls && c.z < self.back_wall_height_m + m && c.x < reach;
+        plate || sides || back
     }
 
     /// Appends the contacts of the sphere (`c`, `r`) to `out`, in increasing feature key. Across
@@ -431,7 +451,7 @@ impl Plate {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::raw::ApertureShape;
+    use crate::deck::ApertureShape;
 
     /// One 150 x 150 mm panel, 10 mm thick, 5 x 5 square 10 mm holes (pitch 30 mm, first centre
     /// at 15 mm): hole (0,0) spans x, y in [10, 20] mm.
@@ -532,6 +552,21 @@ mod tests {
         }
     }
 
+    /// Spheres of four radii on a 4 mm lattice through the holes, over the plate and beyond every
+    /// wall and edge: x in [-20, 320] mm, y in [-20, 172] mm, z in [-30, 130] mm.
+    fn lattice_of_spheres() -> impl Iterator<Item = (DVec3, f64)> {
+        [0.002, 0.004, 0.009, 0.03].into_iter().flat_map(|r| {
+            (0..=85).flat_map(move |i| {
+                (0..=48).flat_map(move |j| {
+                    (0..=40).map(move |k| {
+                        let at = |n: i32, from: f64| from + 0.004 * f64::from(n);
+                        (DVec3::new(at(i, -0.020), at(j, -0.020), at(k, -0.030)), r)
+                    })
+                })
+            })
+        })
+    }
+
     /// `clear_of` is only a shortcut: wherever it says clear, the full search finds nothing
     /// (a lattice of centres through the holes, over the plate, beyond every wall and edge, four
     /// radii); and it does clear the spheres that float above the plate away from the walls.
@@ -539,22 +574,13 @@ mod tests {
     fn clear_of_never_hides_a_contact() {
         let p = plate();
         let (mut clear, mut touching, mut total) = (0, 0, 0);
-        for &r in &[0.002, 0.004, 0.009, 0.03] {
-            for i in 0..=85 {
-                for j in 0..=48 {
-                    for k in 0..=40 {
-                        // x in [-20, 320] mm, y in [-20, 172] mm, z in [-30, 130] mm
-                        let c =
-                            DVec3::new(-0.020 + 0.004 * i as f64, -0.020 + 0.004 * j as f64, -0.030 + 0.004 * k as f64);
-                        let found = contacts(&p, c, r);
-                        total += 1;
-                        touching += usize::from(!found.is_empty());
-                        if p.clear_of(c, r) {
-                            clear += 1;
-                            assert!(found.is_empty(), "clear_of({c}, {r}) but {found:?}");
-                        }
-                    }
-                }
+        for (c, r) in lattice_of_spheres() {
+            let found = contacts(&p, c, r);
+            total += 1;
+            touching += usize::from(!found.is_empty());
+            if p.clear_of(c, r) {
+                clear += 1;
+                assert!(found.is_empty(), "clear_of({c}, {r}) but {found:?}");
             }
         }
         assert!(touching > 10_000, "the lattice touches the plate and walls ({touching})");
@@ -563,6 +589,43 @@ mod tests {
         assert!(!p.clear_of(DVec3::new(0.1, 0.075, 0.004), 0.005), "on the plate");
         assert!(!p.clear_of(DVec3::new(0.1, 0.003, 0.05), 0.005), "at a side wall");
         assert!(!p.clear_of(DVec3::new(0.003, 0.075, 0.05), 0.005), "at the back wall");
+    }
+
+    /// `may_touch` is conservative: wherever it says no, no sphere centred within the margin
+    /// finds a contact (the lattice of spheres, each centre moved by the margin along the 26
+    /// directions of a cube and not at all); and it does leave out the
+    /// spheres above the bed's reach, away from the walls.
+    #[test]
+    fn may_touch_never_hides_a_contact() {
+        let p = plate();
+        let m = 0.0015;
+        let (mut skipped, mut total) = (0, 0);
+        let mut moves = vec![DVec3::ZERO];
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    if (dx, dy, dz) != (0, 0, 0) {
+                        moves.push(DVec3::new(dx as f64, dy as f64, dz as f64).normalize() * m);
+                    }
+                }
+            }
+        }
+        for (c, r) in lattice_of_spheres() {
+            total += 1;
+            if p.may_touch(c, r, m) {
+                continue;
+            }
+            skipped += 1;
+            for d in &moves {
+                let found = contacts(&p, c + *d, r);
+                assert!(found.is_empty(), "may_touch({c}, {r}, {m}) is false but at {}: {found:?}", c + *d);
+            }
+        }
+        assert!(skipped > total / 3, "{skipped} of {total} left out");
+        assert!(!p.may_touch(DVec3::new(0.1, 0.075, 0.05), 0.005, m), "above the plate, clear of the walls");
+        assert!(p.may_touch(DVec3::new(0.1, 0.075, 0.0064), 0.005, m), "within the margin of the plate");
+        assert!(p.may_touch(DVec3::new(0.1, 0.0064, 0.05), 0.005, m), "within the margin of a side wall");
+        assert!(p.may_touch(DVec3::new(0.0064, 0.075, 0.05), 0.005, m), "within the margin of the back wall");
     }
 
     #[test]

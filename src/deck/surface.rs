@@ -12,7 +12,7 @@
 
 use std::collections::HashMap;
 
-use crate::scene::model::Deck;
+use super::Deck;
 
 /// Which part of the deck a quadrilateral belongs to (the `surface` array of a VTP).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -155,7 +155,7 @@ fn opening_walls(s: &mut Surface, top: &Rect, bottom: &Rect, t: f64) {
 mod tests {
     use super::*;
     use crate::deck::ApertureLattice;
-    use crate::scene::raw::ApertureShape;
+    use crate::deck::ApertureShape;
 
     fn deck(thickness_m: f64, taper_deg: f64) -> Deck {
         let mut lattice =

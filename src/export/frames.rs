@@ -7,9 +7,9 @@ use glam::{DQuat, DVec3};
 use polars::prelude::*;
 use serde_json::Value;
 
-use crate::error::{Error, InputError};
+use crate::deck::DeckFrame;
+use crate::error::{Error, InputError, RunError};
 use crate::scene::model::Deck;
-use crate::sim::screen::DeckFrame;
 
 /// Which samples: a time range (inclusive, s) and every N-th sample in it.
 #[derive(Debug, Clone)]
@@ -241,5 +241,5 @@ fn column_f64(df: &DataFrame, name: &str) -> PolarsResult<Vec<f64>> {
 }
 
 fn polars_error(run_dir: &Path, e: PolarsError) -> Error {
-    Error::Run(format!("{}: reading the states: {e}", run_dir.display()))
+    Error::from(RunError::Read { path: run_dir.join("states"), cause: e.to_string() })
 }

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use plotters::prelude::*;
 
 use super::frames::{self, Frame, Range, RunScene};
-use crate::error::Error;
+use crate::error::{Error, RunError};
 use crate::pipeline::figures::{CLASS_COLOURS, register_font};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -88,7 +88,7 @@ impl Projection {
 /// Draws `frame` of the run into a PNG at `path`.
 pub fn picture(scene: &RunScene, frame: &Frame, projection: &Projection, path: &Path) -> Result<(), Error> {
     register_font();
-    let fail = |e: String| Error::Run(format!("drawing {}: {e}", path.display()));
+    let fail = |e: String| Error::from(RunError::write(path, e));
     let root = BitMapBackend::new(path, projection.size).into_drawing_area();
     draw(&root, scene, frame, projection).map_err(fail)?;
     root.present().map_err(|e| fail(e.to_string()))
@@ -242,7 +242,7 @@ pub fn movie(run_dir: &Path, range: &Range, view: View, width: u32, out: &Path) 
     }
     let status = command.arg(out).status().map_err(|source| Error::Io { context: "running ffmpeg".into(), source })?;
     if !status.success() {
-        return Err(Error::Run(format!("ffmpeg failed ({status}) making {}", out.display())));
+        return Err(RunError::System(format!("ffmpeg failed ({status}) making {}", out.display())).into());
     }
     let _ = std::fs::remove_dir_all(&frames_dir);
     Ok(out.to_path_buf())

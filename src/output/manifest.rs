@@ -8,7 +8,7 @@ use std::time::{SystemTime, UNIX_EPOCH};
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::Error;
+use crate::error::{Error, RunError};
 use crate::output::part_writer::TableStats;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -149,8 +149,9 @@ impl Manifest {
         let path = run_dir.join("manifest.json");
         let text =
             std::fs::read_to_string(&path).map_err(|e| Error::io(format!("cannot read {}", path.display()), e))?;
-        serde_json::from_str(&text)
-            .map_err(|e| Error::Run(format!("{} is not a screenflow manifest: {e}", path.display())))
+        serde_json::from_str(&text).map_err(|e| {
+            RunError::Read { path: path.to_path_buf(), cause: format!("not a screenflow manifest: {e}") }.into()
+        })
     }
 }
 

@@ -19,7 +19,7 @@ use parquet::file::metadata::KeyValue;
 use parquet::file::properties::WriterProperties;
 use parquet::schema::types::ColumnPath;
 
-use crate::error::Error;
+use crate::error::{Error, RunError};
 use crate::output::columns::{Column, Kind};
 use crate::output::rows::Rows;
 
@@ -125,14 +125,15 @@ impl<R: Rows> TableWriter<R> {
     }
 
     fn stopped(&self) -> Error {
-        Error::Run(format!("the writer of {} stopped; the cause follows when the run ends", self.dir.display()))
+        RunError::System(format!("the writer of {} stopped; the cause follows when the run ends", self.dir.display()))
+            .into()
     }
 
     /// Closes the last part and returns what was written.
     pub fn finish(mut self) -> Result<TableStats, Error> {
         self.sender.take();
         let thread = self.thread.take().expect("thread lives until finish");
-        thread.join().map_err(|_| Error::Run(format!("the writer of {} panicked", self.dir.display())))?
+        thread.join().map_err(|_| RunError::System(format!("the writer of {} panicked", self.dir.display())))?
     }
 }
 
@@ -194,9 +195,7 @@ impl Worker {
                         None => self.open_part()?,
                     };
                     let mut part = part;
-                    part.writer
-                        .write(&batch)
-                        .map_err(|e| Error::Run(format!("cannot write {}: {e}", part.temporary.display())))?;
+                    part.writer.write(&batch).map_err(|e| RunError::write(&part.temporary, e))?;
                     self.stats.rows += batch.num_rows() as u64;
                     let size = part.writer.bytes_written() + part.writer.in_progress_size();
                     if size as u64 >= self.options.part_size_bytes || part.opened.elapsed() >= self.options.max_part_age
@@ -237,14 +236,13 @@ impl Worker {
         let file =
             File::create(&temporary).map_err(|e| Error::io(format!("cannot create {}", temporary.display()), e))?;
         let writer = ArrowWriter::try_new(file, self.schema.clone(), Some(self.properties.clone()))
-            .map_err(|e| Error::Run(format!("cannot start {}: {e}", temporary.display())))?;
+            .map_err(|e| RunError::write(&temporary, e))?;
         Ok(OpenPart { writer, temporary, final_path, opened: Instant::now() })
     }
 
     fn close_part(&mut self, part: OpenPart) -> Result<(), Error> {
         let OpenPart { writer, temporary, final_path, .. } = part;
-        let file =
-            writer.into_inner().map_err(|e| Error::Run(format!("cannot finish {}: {e}", temporary.display())))?;
+        let file = writer.into_inner().map_err(|e| RunError::write(&temporary, e))?;
         file.sync_all().map_err(|e| Error::io(format!("cannot sync {}", temporary.display()), e))?;
         let bytes = file.metadata().map(|m| m.len()).unwrap_or(0);
         drop(file);

@@ -7,14 +7,14 @@
 use std::collections::HashMap;
 use std::path::PathBuf;
 
-use crate::error::Error;
+use crate::error::{Error, RunError};
 use polars::prelude::*;
 use serde_json::{Map, json};
 
 use super::Summary;
 use super::figures;
+use super::ir::{Kind, Plan};
 use super::output;
-use super::plan::{Kind, Plan};
 use super::steps::{self, Ctx, StepResult, steady_state};
 
 pub fn execute(plan: &Plan) -> Result<Summary, Error> {
@@ -25,7 +25,7 @@ pub fn execute(plan: &Plan) -> Result<Summary, Error> {
         std::fs::remove_file(&summary_path)
             .map_err(|e| Error::io(format!("cannot remove {}", summary_path.display()), e))?;
     }
-    let run_err = |what: &str, e: PolarsError| Error::Run(format!("{what}: {e}"));
+    let run_err = |what: &str, e: PolarsError| Error::from(RunError::analysis(what, e));
 
     let classes = class_table(plan).map_err(|e| run_err("reading the size classes", e))?;
     let mut ctx = Ctx {
@@ -78,7 +78,7 @@ pub fn execute(plan: &Plan) -> Result<Summary, Error> {
             // Draw what can be drawn from this step (the mass rates), then stop.
             ctx.results.insert(step.name.clone(), result);
             let _ = figures::draw_for_step(plan, &ctx, &step.name, &mut written);
-            return Err(Error::Run(format!("{what}: {failure}")));
+            return Err(RunError::analysis(what, failure).into());
         }
         ctx.results.insert(step.name.clone(), result);
     }
@@ -101,7 +101,7 @@ pub fn execute(plan: &Plan) -> Result<Summary, Error> {
                 plan.params.list.iter().map(|p| (p.name.clone(), literal_json(&p.value))).collect(),
             ),
         );
-        header.insert("warnings".into(), json!(plan.run.warnings));
+        header.insert("warnings".into(), json!(warnings(plan, &ctx)));
         let value = super::summary::build(&ctx, spec, header).map_err(|e| run_err("assembling summary.json", e))?;
         let mut text = serde_json::to_string_pretty(&value).expect("a summary serializes");
         text.push('\n');
@@ -116,8 +116,17 @@ pub fn execute(plan: &Plan) -> Result<Summary, Error> {
         summary: summary_value,
         plan: plan.explain(),
         explained_only: false,
-        warnings: plan.run.warnings.clone(),
+        warnings: warnings(plan, &ctx),
     })
+}
+
+/// The run's warnings, then those of the steps (in the plan's order).
+fn warnings(plan: &Plan, ctx: &Ctx) -> Vec<String> {
+    let of_steps = plan.steps.iter().filter_map(|step| {
+        let info = &ctx.results.get(&step.name)?.info;
+        Some(info.get(steady_state::ERROR_BARS_WARNING)?.as_str()?.to_string())
+    });
+    plan.run.warnings.iter().cloned().chain(of_steps).collect()
 }
 
 fn literal_json(l: &super::spec::Literal) -> serde_json::Value {

@@ -6,12 +6,12 @@
 use std::path::PathBuf;
 use std::sync::Once;
 
-use crate::error::Error;
+use crate::error::{Error, RunError};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use polars::prelude::*;
 
-use super::plan::{FigureKind, Plan, PlannedFigure};
+use super::ir::{FigureKind, Plan, PlannedFigure};
 use super::spec::FigureFormat;
 use super::steps::{Ctx, f64_values};
 
@@ -103,7 +103,7 @@ struct RatesData {
 
 /// Draws a figure in its formats; returns the files written.
 pub fn draw(plan: &Plan, ctx: &Ctx, figure: &PlannedFigure) -> Result<Vec<PathBuf>, Error> {
-    let data = collect(ctx, &figure.kind).map_err(|e| Error::Run(format!("figure `{}`: {e}", figure.name)))?;
+    let data = collect(ctx, &figure.kind).map_err(|e| RunError::analysis(format!("figure `{}`", figure.name), e))?;
     let dir = plan.out_dir.join("figures");
     std::fs::create_dir_all(&dir).map_err(|e| Error::io(format!("cannot create {}", dir.display()), e))?;
     register_font();
@@ -122,7 +122,7 @@ pub fn draw(plan: &Plan, ctx: &Ctx, figure: &PlannedFigure) -> Result<Vec<PathBu
                 render(&root, &data, &title).and_then(|_| root.present().map_err(err))
             }
         };
-        drawn.map_err(|e| Error::Run(format!("figure `{}`: cannot draw {}: {e}", figure.name, path.display())))?;
+        drawn.map_err(|e| RunError::analysis(format!("figure `{}`: drawing {}", figure.name, path.display()), e))?;
         std::fs::rename(&temporary, &path).map_err(|e| Error::io(format!("cannot write {}", path.display()), e))?;
         files.push(path);
     }

@@ -8,13 +8,16 @@
 //! reason); a run without a steady window fails with exit code 1 and leaves no summary.json.
 //!
 //! Three stages, as for scenes: [`spec`] (serde types mirroring the YAML, unknown keys
-//! rejected) → [`plan`] (parameters resolved, steps ordered and checked, schemas known;
-//! [`plan::Plan::explain`] prints it) → [`execute`] (polars lazy queries, tables written as
-//! each step ends, then figures and summary.json).
+//! rejected) → [`plan`] (parameters resolved, steps ordered and checked, schemas known) makes
+//! the [`ir::Plan`] ([`explain`] prints it) → [`execute`] (polars lazy queries, tables written
+//! as each step ends, then figures and summary.json). The step kinds ([`steps`]) read the IR,
+//! never the planner.
 
 pub mod execute;
+pub mod explain;
 pub mod figures;
 pub mod inputs;
+pub mod ir;
 pub mod output;
 pub mod params;
 pub mod plan;

@@ -4,7 +4,7 @@
 use std::fs::File;
 use std::path::{Path, PathBuf};
 
-use crate::error::Error;
+use crate::error::{Error, RunError};
 use polars::prelude::*;
 
 use super::spec::TableFormat;
@@ -31,7 +31,7 @@ pub fn write_table(
         TableFormat::Csv => CsvWriter::new(file).include_header(true).finish(&mut df),
         TableFormat::Json => JsonWriter::new(file).with_json_format(JsonFormat::Json).finish(&mut df),
     };
-    written.map_err(|e| Error::Run(format!("cannot write {}: {e}", path.display())))?;
+    written.map_err(|e| RunError::write(&path, e))?;
     std::fs::rename(&temporary, &path)
         .map_err(|e| Error::io(format!("cannot rename {} to {}", temporary.display(), path.display()), e))?;
     Ok(path)

@@ -1,10 +1,10 @@
-//! From the spec to a checked plan: parameters resolved, references checked, steps ordered by
-//! their dependencies, and the schema of every table known before anything runs (so a SQL
-//! query naming a column that does not exist is refused here, with its step and key).
+//! From the spec to a checked plan ([`super::ir::Plan`]): parameters resolved, references
+//! checked, steps ordered by their dependencies, and the schema of every table known before
+//! anything runs (so a SQL query naming a column that does not exist is refused here, with its
+//! step and key).
 
 use std::collections::{BTreeMap, HashMap};
-use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use crate::error::{Error, InputError};
 use crate::yaml::LocationIndex;
@@ -12,143 +12,10 @@ use polars::prelude::*;
 use polars::sql::SQLContext;
 
 use super::inputs::{EVENT_COLUMNS, RunInfo};
+use super::ir::{FigureKind, Kind, Plan, PlannedFigure, PlannedStep, PlannedSummary, SteadyStateSettings, WindowRef};
 use super::params::{Params, Source};
-use super::spec::{
-    FigureFormat, FigureSpec, Interpolation, PipelineSpec, StepSpec, TableFormat, WindowSpec, is_identifier,
-};
+use super::spec::{FigureSpec, PipelineSpec, StepKind, StepSpec, TableFormat, WindowSpec, is_identifier};
 use super::steps;
-use super::steps::steady_state;
-
-/// The window a step counts events in.
-#[derive(Debug, Clone, PartialEq)]
-pub enum WindowRef {
-    /// The window found by this `steady_state` step.
-    Steady(String),
-    Fixed {
-        start_s: f64,
-        end_s: f64,
-        batches: u32,
-    },
-}
-
-/// A step with its parameters resolved to values.
-#[derive(Debug, Clone)]
-pub enum Kind {
-    SteadyState { events: String, settings: steady_state::Settings },
-    Fates { events: String, window: WindowRef },
-    Partition { fates: String },
-    Efficiency { events: String, window: WindowRef, cut_size_mm: f64, cut_source: String },
-    CutPoints { partition: String, interpolation: Interpolation },
-    ResidenceTime { events: String, window: WindowRef, histogram_bin_s: f64 },
-    Passage { events: String, bin_s: f64 },
-    Sql { query: String },
-}
-
-impl Kind {
-    pub fn name(&self) -> &'static str {
-        match self {
-            Kind::SteadyState { .. } => "steady_state",
-            Kind::Fates { .. } => "fates",
-            Kind::Partition { .. } => "partition",
-            Kind::Efficiency { .. } => "efficiency",
-            Kind::CutPoints { .. } => "cut_points",
-            Kind::ResidenceTime { .. } => "residence_time",
-            Kind::Passage { .. } => "passage",
-            Kind::Sql { .. } => "sql",
-        }
-    }
-
-    /// The settings as `key=value` pairs, for the plan printer.
-    fn settings(&self) -> Vec<(String, String)> {
-        let window = |w: &WindowRef| match w {
-            WindowRef::Steady(s) => format!("steady window of `{s}`"),
-            WindowRef::Fixed { start_s, end_s, batches } => format!("[{start_s}, {end_s}) s in {batches} batches"),
-        };
-        let kv = |k: &str, v: String| (k.to_string(), v);
-        match self {
-            Kind::SteadyState { settings: s, .. } => vec![
-                kv("bin_s", s.bin_s.to_string()),
-                kv("tolerance", s.tolerance.to_string()),
-                kv("holdup_tolerance", s.holdup_tolerance.to_string()),
-                kv("min_residence_times", s.min_residence_times.to_string()),
-                kv("min_vibration_periods", s.min_vibration_periods.to_string()),
-                kv("noise_sigmas", s.noise_sigmas.to_string()),
-                kv("batches", s.batches.map_or("from the data".into(), |b| b.to_string())),
-                kv("window_start_s", s.window_start_s.map_or("detected".into(), |t| t.to_string())),
-                kv("window_end_s", s.window_end_s.map_or("end of the feed".into(), |t| t.to_string())),
-            ],
-            Kind::Fates { window: w, .. } => vec![kv("window", window(w))],
-            Kind::Partition { .. } => vec![],
-            Kind::Efficiency { window: w, cut_size_mm, cut_source, .. } => {
-                vec![kv("window", window(w)), kv("cut_size_mm", format!("{cut_size_mm} ({cut_source})"))]
-            }
-            Kind::CutPoints { interpolation, .. } => vec![kv(
-                "interpolation",
-                match interpolation {
-                    Interpolation::LogLinear => "log_linear".to_string(),
-                    Interpolation::Linear => "linear".to_string(),
-                },
-            )],
-            Kind::ResidenceTime { window: w, histogram_bin_s, .. } => {
-                vec![kv("window", window(w)), kv("histogram_bin_s", histogram_bin_s.to_string())]
-            }
-            Kind::Passage { bin_s, .. } => vec![kv("bin_s", bin_s.to_string())],
-            Kind::Sql { query } => vec![kv("query", query.split_whitespace().collect::<Vec<_>>().join(" "))],
-        }
-    }
-}
-
-#[derive(Debug, Clone)]
-pub struct PlannedStep {
-    pub name: String,
-    pub kind: Kind,
-    /// Inputs and steps this one reads, by name.
-    pub reads: Vec<String>,
-    /// The tables it makes (its own name first) with their schemas.
-    pub tables: Vec<(String, Schema)>,
-}
-
-#[derive(Debug, Clone)]
-pub enum FigureKind {
-    PartitionCurve { partition: String, cut_points: Option<String> },
-    ResidenceTime { residence_time: String },
-    MassRates { steady_state: String },
-    PassageCurve { passage: String },
-}
-
-#[derive(Debug, Clone)]
-pub struct PlannedFigure {
-    pub name: String,
-    pub kind: FigureKind,
-    pub title: Option<String>,
-    pub formats: Vec<FigureFormat>,
-}
-
-#[derive(Debug, Clone, Default)]
-pub struct PlannedSummary {
-    pub steady_state: Option<String>,
-    pub fates: Option<String>,
-    pub efficiency: Option<String>,
-    pub partition: Option<String>,
-    pub cut_points: Option<String>,
-    pub residence_time: Option<String>,
-    pub target_rel_se: f64,
-}
-
-/// A checked pipeline, ready to run.
-#[derive(Debug, Clone)]
-pub struct Plan {
-    pub pipeline_file: PathBuf,
-    pub description: Option<String>,
-    pub run: RunInfo,
-    pub out_dir: PathBuf,
-    pub params: Params,
-    pub steps: Vec<PlannedStep>,
-    /// Formats per table; every table of every step is listed.
-    pub outputs: Vec<(String, Vec<TableFormat>)>,
-    pub figures: Vec<PlannedFigure>,
-    pub summary: Option<PlannedSummary>,
-}
 
 const INPUT_NAMES: [&str; 4] = ["events", "manifest", "states", "diagnostics"];
 
@@ -191,7 +58,7 @@ pub fn plan(
     p.finish()?;
 
     // 2. Names: identifiers, unique over steps and their extra tables, no clash with inputs.
-    let mut kinds: HashMap<&str, &'static str> = HashMap::new();
+    let mut kinds: HashMap<&str, StepKind> = HashMap::new();
     let mut table_owner: HashMap<String, String> = HashMap::new();
     for (name, step) in spec.steps.iter() {
         let path = format!("steps.{name}");
@@ -204,7 +71,7 @@ pub fn plan(
             continue;
         }
         kinds.insert(name.as_str(), step.kind());
-        for table in steps::table_names(name, step.kind()) {
+        for table in step.kind().table_names(name) {
             if let Some(owner) = table_owner.get(&table) {
                 p.err(
                     &path,
@@ -223,7 +90,7 @@ pub fn plan(
     // 4. Each step, resolved.
     let mut resolved: Vec<(String, Kind, Vec<String>)> = Vec::new();
     for (name, step) in spec.steps.iter() {
-        let path = format!("steps.{name}.{}", step.kind());
+        let path = format!("steps.{name}.{}", step.kind().name());
         match resolve_step(&mut p, &params, &run, &kinds, &table_owner, name, &path, step) {
             Some((kind, reads)) => resolved.push((name.clone(), kind, reads)),
             None => continue,
@@ -305,14 +172,16 @@ pub fn plan(
             p.err(&base, "a figure name is a lower-case identifier ([a-z_][a-z0-9_]*): it names the file");
             continue;
         }
-        let need = |p: &mut Planner, key: &str, step: &str, kind: &str| -> bool {
+        let need = |p: &mut Planner, key: &str, step: &str, kind: StepKind| -> bool {
             let path = format!("{base}.{key}");
             check_kind(p, &kinds, &path, step, kind)
         };
         let (kind, title, formats) = match figure {
             FigureSpec::PartitionCurve(f) => {
-                let ok = need(&mut p, "partition_curve.partition", &f.partition, "partition")
-                    & f.cut_points.as_ref().is_none_or(|c| need(&mut p, "partition_curve.cut_points", c, "cut_points"));
+                let ok = need(&mut p, "partition_curve.partition", &f.partition, StepKind::Partition)
+                    & f.cut_points
+                        .as_ref()
+                        .is_none_or(|c| need(&mut p, "partition_curve.cut_points", c, StepKind::CutPoints));
                 if !ok {
                     continue;
                 }
@@ -323,19 +192,19 @@ pub fn plan(
                 )
             }
             FigureSpec::ResidenceTime(f) => {
-                if !need(&mut p, "residence_time.residence_time", &f.residence_time, "residence_time") {
+                if !need(&mut p, "residence_time.residence_time", &f.residence_time, StepKind::ResidenceTime) {
                     continue;
                 }
                 (FigureKind::ResidenceTime { residence_time: f.residence_time.clone() }, &f.title, &f.formats)
             }
             FigureSpec::MassRates(f) => {
-                if !need(&mut p, "mass_rates.steady_state", &f.steady_state, "steady_state") {
+                if !need(&mut p, "mass_rates.steady_state", &f.steady_state, StepKind::SteadyState) {
                     continue;
                 }
                 (FigureKind::MassRates { steady_state: f.steady_state.clone() }, &f.title, &f.formats)
             }
             FigureSpec::PassageCurve(f) => {
-                if !need(&mut p, "passage_curve.passage", &f.passage, "passage") {
+                if !need(&mut p, "passage_curve.passage", &f.passage, StepKind::Passage) {
                     continue;
                 }
                 (FigureKind::PassageCurve { passage: f.passage.clone() }, &f.title, &f.formats)
@@ -346,9 +215,9 @@ pub fn plan(
     let summary = match &spec.summary {
         None => None,
         Some(s) => {
-            let one = |p: &mut Planner, key: &str, step: &Option<String>| -> Option<String> {
+            let one = |p: &mut Planner, kind: StepKind, step: &Option<String>| -> Option<String> {
                 let step = step.as_ref()?;
-                check_kind(p, &kinds, &format!("summary.{key}"), step, key).then(|| step.clone())
+                check_kind(p, &kinds, &format!("summary.{}", kind.name()), step, kind).then(|| step.clone())
             };
             let target = match &s.target_rel_se {
                 Some(t) => match params.required(file, &index, "summary.target_rel_se", t) {
@@ -365,12 +234,12 @@ pub fn plan(
                 None => 0.01,
             };
             Some(PlannedSummary {
-                steady_state: one(&mut p, "steady_state", &s.steady_state),
-                fates: one(&mut p, "fates", &s.fates),
-                efficiency: one(&mut p, "efficiency", &s.efficiency),
-                partition: one(&mut p, "partition", &s.partition),
-                cut_points: one(&mut p, "cut_points", &s.cut_points),
-                residence_time: one(&mut p, "residence_time", &s.residence_time),
+                steady_state: one(&mut p, StepKind::SteadyState, &s.steady_state),
+                fates: one(&mut p, StepKind::Fates, &s.fates),
+                efficiency: one(&mut p, StepKind::Efficiency, &s.efficiency),
+                partition: one(&mut p, StepKind::Partition, &s.partition),
+                cut_points: one(&mut p, StepKind::CutPoints, &s.cut_points),
+                residence_time: one(&mut p, StepKind::ResidenceTime, &s.residence_time),
                 target_rel_se: target,
             })
         }
@@ -391,16 +260,17 @@ pub fn plan(
 }
 
 /// `step` must be a step of kind `kind`; reports at `path` otherwise.
-fn check_kind(p: &mut Planner, kinds: &HashMap<&str, &'static str>, path: &str, step: &str, kind: &str) -> bool {
+fn check_kind(p: &mut Planner, kinds: &HashMap<&str, StepKind>, path: &str, step: &str, kind: StepKind) -> bool {
     match kinds.get(step) {
         Some(k) if *k == kind => true,
         Some(k) => {
-            p.err(path, format!("`{step}` is a {k} step; a {kind} step is expected here"));
+            p.err(path, format!("`{step}` is a {} step; a {} step is expected here", k.name(), kind.name()));
             false
         }
         None => {
             let mut same: Vec<&str> = kinds.iter().filter(|(_, k)| **k == kind).map(|(n, _)| *n).collect();
             same.sort();
+            let kind = kind.name();
             let hint = if same.is_empty() {
                 format!("the pipeline has no {kind} step")
             } else {
@@ -417,7 +287,7 @@ fn resolve_step(
     p: &mut Planner,
     params: &Params,
     run: &RunInfo,
-    kinds: &HashMap<&str, &'static str>,
+    kinds: &HashMap<&str, StepKind>,
     table_owner: &HashMap<String, String>,
     name: &str,
     path: &str,
@@ -457,7 +327,7 @@ fn resolve_step(
     let window = |p: &mut Planner, reads: &mut Vec<String>, w: &WindowSpec| -> WindowRef {
         match w {
             WindowSpec::SteadyState(s) => {
-                if check_kind(p, kinds, &format!("{path}.window.steady_state"), s, "steady_state") {
+                if check_kind(p, kinds, &format!("{path}.window.steady_state"), s, StepKind::SteadyState) {
                     reads.push(s.clone());
                 }
                 WindowRef::Steady(s.clone())
@@ -570,7 +440,7 @@ fn resolve_step(
             }
             Kind::SteadyState {
                 events: s.events.clone(),
-                settings: steady_state::Settings {
+                settings: SteadyStateSettings {
                     window_start_s,
                     window_end_s,
                     bin_s,
@@ -589,7 +459,7 @@ fn resolve_step(
             Kind::Fates { events: s.events.clone(), window: w }
         }
         StepSpec::Partition(s) => {
-            if check_kind(p, kinds, &format!("{path}.fates"), &s.fates, "fates") {
+            if check_kind(p, kinds, &format!("{path}.fates"), &s.fates, StepKind::Fates) {
                 reads.push(s.fates.clone());
             }
             Kind::Partition { fates: s.fates.clone() }
@@ -637,7 +507,7 @@ fn resolve_step(
             Kind::Efficiency { events: s.events.clone(), window: w, cut_size_mm, cut_source }
         }
         StepSpec::CutPoints(s) => {
-            if check_kind(p, kinds, &format!("{path}.partition"), &s.partition, "partition") {
+            if check_kind(p, kinds, &format!("{path}.partition"), &s.partition, StepKind::Partition) {
                 reads.push(s.partition.clone());
             }
             Kind::CutPoints { partition: s.partition.clone(), interpolation: s.interpolation }
@@ -785,124 +655,5 @@ fn sql_message(e: &PolarsError, known: &str) -> String {
             format!("unknown table in SQL: {first} (tables: {known})")
         }
         _ => format!("the query cannot be planned: {first}"),
-    }
-}
-
-impl Plan {
-    /// The plan as a tree: inputs, parameters, steps in run order with what they read.
-    pub fn explain(&self) -> String {
-        let mut s = String::new();
-        let _ = writeln!(s, "plan of {} over {}", self.pipeline_file.display(), self.run.run_dir.display());
-        if let Some(d) = &self.description {
-            let _ = writeln!(s, "  {}", d.trim());
-        }
-        let _ = writeln!(s, "inputs");
-        let table = |s: &mut String, name: &str, t: &super::inputs::TableSource| {
-            let _ = writeln!(
-                s,
-                "  {name:<12} {} ({} part files, {} columns)",
-                t.dir.display(),
-                t.parts.len(),
-                t.schema.len()
-            );
-        };
-        table(&mut s, "events", &self.run.events);
-        if let Some(t) = &self.run.states {
-            table(&mut s, "states", t);
-        }
-        if let Some(t) = &self.run.diagnostics {
-            table(&mut s, "diagnostics", t);
-        }
-        match &self.run.manifest_path {
-            Some(m) => {
-                let classes = self.run.classes.as_ref().map(|c| c.len().to_string()).unwrap_or_else(|| "no".into());
-                let aperture =
-                    self.run.aperture_mm.map(|a| format!("{a} mm")).unwrap_or_else(|| "none (no deck)".into());
-                let _ =
-                    writeln!(s, "  {:<12} {} ({classes} size classes, aperture {aperture})", "manifest", m.display());
-            }
-            None => {
-                let _ = writeln!(s, "  {:<12} none", "manifest");
-            }
-        }
-        if !self.params.list.is_empty() {
-            let _ = writeln!(s, "params");
-            for p in &self.params.list {
-                let source = match p.source {
-                    Source::Default => "default",
-                    Source::CommandLine => "--set",
-                };
-                let _ = writeln!(
-                    s,
-                    "  {:<20} {:<6} = {} ({source}){}",
-                    p.name,
-                    p.kind.name(),
-                    p.value,
-                    p.doc.as_ref().map(|d| format!("  # {}", d.trim())).unwrap_or_default()
-                );
-            }
-        }
-        let _ = writeln!(s, "steps (in run order)");
-        let n = self.steps.len();
-        for (i, step) in self.steps.iter().enumerate() {
-            let last = i + 1 == n;
-            let (branch, stem) = if last { ("└─", "   ") } else { ("├─", "│  ") };
-            let _ =
-                writeln!(s, "{branch} {}. {} [{}] <- {}", i + 1, step.name, step.kind.name(), step.reads.join(", "));
-            for (k, v) in step.kind.settings() {
-                let _ = writeln!(s, "{stem}     {k} = {v}");
-            }
-            for (t, schema) in &step.tables {
-                let formats = self.outputs.iter().find(|(o, _)| o == t).map(|(_, f)| f.clone()).unwrap_or_default();
-                let files: Vec<String> = formats.iter().map(|f| format!("{t}.{}", f.extension())).collect();
-                let cols: Vec<String> = schema.iter_names().map(|c| c.to_string()).collect();
-                let _ = writeln!(
-                    s,
-                    "{stem}     table {t}: {} -> {}",
-                    cols.join(", "),
-                    if files.is_empty() { "not written".to_string() } else { files.join(", ") }
-                );
-            }
-        }
-        if !self.figures.is_empty() {
-            let _ = writeln!(s, "figures");
-            for f in &self.figures {
-                let from = match &f.kind {
-                    FigureKind::PartitionCurve { partition, cut_points } => format!(
-                        "partition curve of `{partition}`{}",
-                        cut_points.as_ref().map(|c| format!(" with the marks of `{c}`")).unwrap_or_default()
-                    ),
-                    FigureKind::ResidenceTime { residence_time } => format!("residence times of `{residence_time}`"),
-                    FigureKind::MassRates { steady_state } => format!("mass rates of `{steady_state}`"),
-                    FigureKind::PassageCurve { passage } => format!("passage curves of `{passage}`"),
-                };
-                let ext: Vec<&str> = f.formats.iter().map(|x| x.extension()).collect();
-                let _ = writeln!(s, "  figures/{}.{{{}}}: {from}", f.name, ext.join(","));
-            }
-        }
-        if let Some(sum) = &self.summary {
-            let parts: Vec<String> = [
-                ("steady_state", &sum.steady_state),
-                ("fates", &sum.fates),
-                ("efficiency", &sum.efficiency),
-                ("partition", &sum.partition),
-                ("cut_points", &sum.cut_points),
-                ("residence_time", &sum.residence_time),
-            ]
-            .iter()
-            .filter_map(|(k, v)| v.as_ref().map(|v| format!("{k}={v}")))
-            .collect();
-            let _ = writeln!(
-                s,
-                "summary.json from {} (target relative standard error {})",
-                parts.join(", "),
-                sum.target_rel_se
-            );
-        }
-        let _ = writeln!(s, "output directory {}", self.out_dir.display());
-        for w in &self.run.warnings {
-            let _ = writeln!(s, "warning: {w}");
-        }
-        s
     }
 }

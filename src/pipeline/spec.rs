@@ -372,17 +372,57 @@ pub enum StepSpec {
     Sql(SqlSpec),
 }
 
-impl StepSpec {
-    pub fn kind(&self) -> &'static str {
+/// The kind of a step, as its tag in the file names it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum StepKind {
+    SteadyState,
+    Fates,
+    Partition,
+    Efficiency,
+    CutPoints,
+    ResidenceTime,
+    Passage,
+    Sql,
+}
+
+impl StepKind {
+    /// The tag of the kind in a pipeline file.
+    pub fn name(self) -> &'static str {
         match self {
-            StepSpec::SteadyState(_) => "steady_state",
-            StepSpec::Fates(_) => "fates",
-            StepSpec::Partition(_) => "partition",
-            StepSpec::Efficiency(_) => "efficiency",
-            StepSpec::CutPoints(_) => "cut_points",
-            StepSpec::ResidenceTime(_) => "residence_time",
-            StepSpec::Passage(_) => "passage",
-            StepSpec::Sql(_) => "sql",
+            StepKind::SteadyState => "steady_state",
+            StepKind::Fates => "fates",
+            StepKind::Partition => "partition",
+            StepKind::Efficiency => "efficiency",
+            StepKind::CutPoints => "cut_points",
+            StepKind::ResidenceTime => "residence_time",
+            StepKind::Passage => "passage",
+            StepKind::Sql => "sql",
+        }
+    }
+
+    /// The tables a step of this kind named `name` makes: its own, then its extra ones.
+    pub fn table_names(self, name: &str) -> Vec<String> {
+        let extra: &[&str] = match self {
+            StepKind::Fates | StepKind::Partition | StepKind::Efficiency => &["batches"],
+            StepKind::ResidenceTime => &["histogram"],
+            StepKind::Passage => &["rates"],
+            StepKind::SteadyState | StepKind::CutPoints | StepKind::Sql => &[],
+        };
+        std::iter::once(name.to_string()).chain(extra.iter().map(|e| format!("{name}_{e}"))).collect()
+    }
+}
+
+impl StepSpec {
+    pub fn kind(&self) -> StepKind {
+        match self {
+            StepSpec::SteadyState(_) => StepKind::SteadyState,
+            StepSpec::Fates(_) => StepKind::Fates,
+            StepSpec::Partition(_) => StepKind::Partition,
+            StepSpec::Efficiency(_) => StepKind::Efficiency,
+            StepSpec::CutPoints(_) => StepKind::CutPoints,
+            StepSpec::ResidenceTime(_) => StepKind::ResidenceTime,
+            StepSpec::Passage(_) => StepKind::Passage,
+            StepSpec::Sql(_) => StepKind::Sql,
         }
     }
 }

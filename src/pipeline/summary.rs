@@ -15,7 +15,7 @@
 use polars::prelude::*;
 use serde_json::{Map, Value, json};
 
-use super::plan::PlannedSummary;
+use super::ir::PlannedSummary;
 use super::steps::{Ctx, batch_sum_se, f64_at, f64_values};
 
 fn num(v: Option<f64>) -> Value {

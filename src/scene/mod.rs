@@ -1,5 +1,6 @@
 //! Scene files: raw YAML types, their resolution into a validated SI scene, and the JSON Schema.
 
+pub mod check;
 pub mod model;
 pub mod overrides;
 pub mod particles_file;
@@ -50,7 +51,7 @@ pub fn parse(path: &Path, text: &str) -> Result<Scene, Error> {
 
 /// The time step as `fraction` of the scene's smallest Rayleigh time (the one `check` reports).
 fn set_dt(scene: &mut Scene, fraction: f64) -> Result<(), InputError> {
-    let rayleigh = crate::check::report(scene).smallest_rayleigh_time_s;
+    let rayleigh = crate::scene::check::report(scene).smallest_rayleigh_time_s;
     let dt = fraction * rayleigh;
     let steps = (scene.duration_s / dt).round();
     let fail = |why: String| InputError::new(&scene.source_file, "time.dt_rayleigh_fraction", why);

@@ -5,9 +5,9 @@
 
 use std::path::PathBuf;
 
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
-use crate::deck::ApertureLattice;
+pub use crate::deck::Deck;
 use crate::scene::raw::{NormalModel, ParticleShape, RollingModel, StateColumn, TangentialModel};
 
 #[derive(Debug, Clone, Serialize)]
@@ -77,51 +77,6 @@ pub struct Interaction {
     pub effective_youngs_pa: f64,
     pub effective_shear_pa: f64,
     pub damping_beta: f64,
-}
-
-/// Read back from a run's manifest by `export` (the deck drawn with the particles).
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct Deck {
-    pub material: MaterialId,
-    pub incline_rad: f64,
-    pub panels_along: u32,
-    pub panels_across: u32,
-    pub panel_length_m: f64,
-    pub panel_width_m: f64,
-    pub thickness_m: f64,
-    /// Lattice of every panel, `along * panels_across + across`.
-    pub panels: Vec<ApertureLattice>,
-    /// 0 when the sides are periodic.
-    pub side_wall_height_m: f64,
-    pub back_wall_height_m: f64,
-    /// A strip with periodic sides (`fidelity.strip_pitches`): no side walls, and across the
-    /// flow the deck repeats with its width as period.
-    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
-    pub periodic_across: bool,
-}
-
-impl Deck {
-    pub fn length_m(&self) -> f64 {
-        f64::from(self.panels_along) * self.panel_length_m
-    }
-    pub fn width_m(&self) -> f64 {
-        f64::from(self.panels_across) * self.panel_width_m
-    }
-    pub fn panel(&self, along: u32, across: u32) -> &ApertureLattice {
-        &self.panels[(along * self.panels_across + across) as usize]
-    }
-    pub fn aperture_count(&self) -> u64 {
-        self.panels.iter().map(ApertureLattice::aperture_count).sum()
-    }
-    /// Open area as a fraction of the deck surface.
-    pub fn open_area_fraction(&self) -> f64 {
-        let open: f64 = self.panels.iter().map(ApertureLattice::open_area_m2).sum();
-        open / (self.length_m() * self.width_m())
-    }
-    /// Smallest opening dimension over all panels (the aperture width of the screen), m.
-    pub fn smallest_opening_m(&self) -> f64 {
-        self.panels.iter().map(|p| p.opening_along_m.min(p.opening_across_m)).fold(f64::INFINITY, f64::min)
-    }
 }
 
 /// Linear vibration of the deck frame, x(t) = A d sin(2 pi f t + phase).

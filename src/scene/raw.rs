@@ -8,6 +8,7 @@
 
 use std::collections::BTreeMap;
 
+use crate::deck::ApertureShape;
 use schemars::JsonSchema;
 use serde::Deserialize;
 
@@ -236,13 +237,6 @@ pub struct RawApertures {
     pub taper_deg: Option<f64>,
     /// How the apertures are laid out in a panel.
     pub layout: RawLayout,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, JsonSchema, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ApertureShape {
-    Square,
-    Rectangular,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, JsonSchema, serde::Serialize)]

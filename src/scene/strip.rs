@@ -72,7 +72,7 @@ pub fn strip_feed(feed: &mut Feed, strip: &Strip) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::raw::ApertureShape;
+    use crate::deck::ApertureShape;
 
     fn deck(panels_across: u32) -> Deck {
         let lattice =

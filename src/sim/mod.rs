@@ -17,14 +17,14 @@ use std::time::Instant;
 
 use dem::{GuardLimits, World};
 
-use crate::check;
 use crate::checkpoint::{self, Checkpoint, codec};
-use crate::error::{Error, InputError};
+use crate::error::{Error, InputError, RunError};
 use crate::output::manifest::{Manifest, Status, StepSplit};
 use crate::output::rows::{DiagnosticsRow, DiagnosticsRows, Event, EventRows, StateRows};
 use crate::output::{Cost, PartOptions, RunDir, RunOutcome};
 use crate::progress::{Progress, Snapshot};
 use crate::scene::Scene;
+use crate::scene::check;
 use crate::scene::raw::StateColumn;
 use ledger::Ledger;
 use screen::Screen;
@@ -79,7 +79,7 @@ fn pool(threads: u32) -> Result<rayon::ThreadPool, Error> {
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads as usize)
         .build()
-        .map_err(|e| Error::Run(format!("cannot start {threads} threads: {e}")))
+        .map_err(|e| Error::from(RunError::System(format!("cannot start {threads} threads: {e}"))))
 }
 
 /// Runs `scene` (read from `source`) into `out`.
@@ -209,7 +209,7 @@ impl<'a> Runner<'a> {
         if let Some(initial) = &scene.particles {
             let p = world.particles();
             let to_events = |x: dem::DVec3| match &scene.deck {
-                Some(deck) => screen::DeckFrame::new(deck.incline_rad).to_deck(x),
+                Some(deck) => crate::deck::DeckFrame::new(deck.incline_rad).to_deck(x),
                 None => x,
             };
             for i in 0..p.len() {
@@ -245,7 +245,7 @@ impl<'a> Runner<'a> {
     /// Puts the state of a checkpoint into a runner made from the same scene.
     fn restore(&mut self, ckpt: &Checkpoint) -> Result<(), Error> {
         let bad = |what: &str, why: String| {
-            Error::Run(format!("cannot restore the {what} from {}: {why}", ckpt.path.display()))
+            Error::from(RunError::Resume { path: ckpt.path.clone(), what: what.to_string(), why })
         };
         self.world.restore_state(&ckpt.world).map_err(|e| bad("particles", e.to_string()))?;
         let mut d = codec::Decoder::new(&ckpt.screen);
@@ -315,7 +315,7 @@ impl<'a> Runner<'a> {
         // the rate of the first diagnostics row counts from here (a resumed run's steps before
         // are not this interval's)
         let mut last_diag = (Instant::now(), self.particle_steps);
-        let mut failure: Option<String> = None;
+        let mut failure: Option<RunError> = None;
         let mut interrupted: Option<usize> = None;
         // where the loop's wall time goes (the world's own stages from its stage times)
         let mut split = StepSplit::default();
@@ -372,16 +372,19 @@ impl<'a> Runner<'a> {
                     clock.lap(&mut split.output_s);
                 }
                 if step % GUARD_EVERY == 0 || step == scene.steps {
-                    let escaped = self.screen.as_ref().and_then(|s| s.escaped()).map(str::to_string);
-                    let guard = self.world.check(&self.limits).err().map(|v| match &self.screen {
-                        Some(screen) => {
-                            let d = screen.to_deck(v.position) * 1e3;
-                            format!("{v} (deck frame: x {:.1} mm, y {:.1} mm, z {:.1} mm)", d.x, d.y, d.z)
-                        }
-                        None => v.to_string(),
+                    let checkpoint = || self.last_checkpoint_words();
+                    let escaped = self
+                        .screen
+                        .as_ref()
+                        .and_then(|s| s.escaped())
+                        .map(|what| RunError::Escaped { what: what.to_string(), checkpoint: checkpoint() });
+                    let guard = self.world.check(&self.limits).err().map(|violation| RunError::Unstable {
+                        deck_mm: self.screen.as_ref().map(|s| (s.to_deck(violation.position) * 1e3).to_array()),
+                        violation,
+                        checkpoint: checkpoint(),
                     });
                     if let Some(why) = guard.or(escaped) {
-                        failure = Some(format!("the run went unstable: {why}; {}", self.last_checkpoint_words()));
+                        failure = Some(why);
                         // the state at the failure, for the post-mortem
                         or_stop!('run, self.write_diagnostics(&run_dir, step, t, &mut last_diag));
                         break;
@@ -414,8 +417,9 @@ impl<'a> Runner<'a> {
             clock.lap(&mut split.other_s);
             or_stop!('run, self.flush_events(&run_dir));
         }
-        if let Some(e) = &write_error {
-            failure = Some(format!("{e}; {}", self.last_checkpoint_words()));
+        let write_failed = write_error.is_some();
+        if let Some(e) = write_error {
+            failure = Some(with_words(e, &self.last_checkpoint_words()));
         }
         let steps_done = self.world.step_count();
         progress.finish(self.snapshot(steps_done));
@@ -457,7 +461,7 @@ impl<'a> Runner<'a> {
         if scene.has_clumps() {
             all.push(StateColumn::Orientation);
         }
-        if write_error.is_none() {
+        if !write_failed {
             run_dir.write_final_states(self.state_rows(steps_done as f64 * dt, &all), &all)?;
         }
         let stopped = interrupted.map(|signal| {
@@ -475,7 +479,7 @@ impl<'a> Runner<'a> {
         };
         let outcome = RunOutcome {
             status,
-            error: failure.clone().or_else(|| stopped.clone()),
+            error: failure.as_ref().map(RunError::to_string).or_else(|| stopped.clone()),
             steps: steps_done,
             simulated_time_s: steps_done as f64 * dt,
             particle_steps: self.particle_steps,
@@ -493,15 +497,15 @@ impl<'a> Runner<'a> {
         }
         let words = self.last_checkpoint_words();
         // a writer's own error (the disk is full) is the more precise cause
-        let manifest = run_dir.finish(outcome).map_err(|e| Error::Run(format!("{e}; {words}")))?;
-        if let Some(message) = failure {
-            return Err(Error::Run(message));
+        let manifest = run_dir.finish(outcome).map_err(|e| with_words(e, &words))?;
+        if let Some(failure) = failure {
+            return Err(failure.into());
         }
         if let (Some(signal), Some(message)) = (interrupted, stopped) {
             return Err(Error::Interrupted { signal: signal as i32, message });
         }
         if !manifest.mass_balance_closes {
-            return Err(Error::Run(format!("the mass balance does not close: {:?}", manifest.mass_balance)));
+            return Err(RunError::Balance(manifest.mass_balance).into());
         }
         Ok(manifest)
     }
@@ -695,5 +699,16 @@ impl Lap {
         let now = Instant::now();
         *into += (now - self.0).as_secs_f64();
         self.0 = now;
+    }
+}
+
+/// A failure to write, with where the run can be resumed from (`words`) added to its cause.
+fn with_words(e: Error, words: &str) -> RunError {
+    match e {
+        Error::Run(run) => match *run {
+            RunError::Write { path, cause } => RunError::Write { path, cause: format!("{cause}; {words}") },
+            other => RunError::System(format!("{other}; {words}")),
+        },
+        other => RunError::System(format!("{other}; {words}")),
     }
 }

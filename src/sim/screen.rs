@@ -24,7 +24,7 @@ use dem::{
 };
 
 use crate::checkpoint::codec::{DecodeError, Decoder, Encoder};
-use crate::deck::{Plate, PlateContact};
+use crate::deck::{DeckFrame, Plate, PlateContact};
 use crate::feed::{Feeder, NewParticle};
 use crate::output::manifest::{FeedStream, MassBalance};
 use crate::output::rows::Event;
@@ -34,31 +34,6 @@ use crate::sim::ledger::{DeckReach, Ledger};
 
 /// Steps between batches of particle insertions and removals.
 pub const APPLY_EVERY: u64 = 25;
-
-/// The deck frame in the world, at the deck's mean position.
-#[derive(Debug, Clone, Copy)]
-pub struct DeckFrame {
-    pub ex: DVec3,
-    pub ey: DVec3,
-    pub ez: DVec3,
-}
-
-impl DeckFrame {
-    pub fn new(incline_rad: f64) -> Self {
-        let (s, c) = incline_rad.sin_cos();
-        DeckFrame { ex: DVec3::new(c, 0.0, -s), ey: DVec3::Y, ez: DVec3::new(s, 0.0, c) }
-    }
-    /// World point to deck coordinates.
-    #[inline]
-    pub fn to_deck(&self, p: DVec3) -> DVec3 {
-        DVec3::new(p.dot(self.ex), p.dot(self.ey), p.dot(self.ez))
-    }
-    /// Deck coordinates (or a deck-frame vector) to the world.
-    #[inline]
-    pub fn to_world(&self, d: DVec3) -> DVec3 {
-        self.ex * d.x + self.ey * d.y + self.ez * d.z
-    }
-}
 
 /// The perforated plate and its walls as a wall of the DEM world (its motion is the vibration).
 struct DeckGeometry {
@@ -91,6 +66,11 @@ impl WallGeometry for DeckGeometry {
                 velocity: DVec3::ZERO,
             }));
         });
+    }
+
+    fn may_touch(&self, centre: DVec3, radius: f64, margin: f64) -> bool {
+        // the frame is a rotation: distances are the same in it
+        self.plate.may_touch(self.frame.to_deck(centre), radius, margin)
     }
 }
 
@@ -152,10 +132,7 @@ pub struct Screen {
 
 /// Where the plate of `deck` can be under `vibration`, for the ledger's judgement.
 pub fn deck_reach(deck: &Deck, vibration: Option<&Vibration>) -> DeckReach {
-    let frame = DeckFrame::new(deck.incline_rad);
-    // the deck moves by A d sin(w t + phase) about its mean position: at most A |d_k| per axis
-    let stroke_m =
-        vibration.map_or(DVec3::ZERO, |v| frame.to_deck(DVec3::from(v.direction_world)).abs() * v.amplitude_m);
+    let stroke_m = vibration.map_or(DVec3::ZERO, |v| deck.stroke_m(v.direction_world.into(), v.amplitude_m));
     DeckReach {
         length_m: deck.length_m(),
         width_m: deck.width_m(),
@@ -376,7 +353,7 @@ impl Screen {
         let (ids, positions, velocities, body) = (p.ids(), p.positions(), p.velocities(), p.body_indices());
         // first touch of the plate (faces, aperture walls, rims; not the side or back walls); a
         // clump's event carries its centre of mass and velocity
-        for c in world.wall_contacts() {
+        for c in world.wall_contact_states() {
             if c.wall as usize != self.deck_wall || !Plate::is_plate_feature(c.feature) {
                 continue;
             }

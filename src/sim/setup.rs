@@ -86,7 +86,7 @@ pub fn world(scene: &Scene, smallest_radius_m: f64) -> World {
         let t = &initial.data;
         // a charge on a deck is given in the deck frame
         let to_world = |v: [f64; 3]| match &scene.deck {
-            Some(deck) => crate::sim::screen::DeckFrame::new(deck.incline_rad).to_world(DVec3::from(v)),
+            Some(deck) => crate::deck::DeckFrame::new(deck.incline_rad).to_world(DVec3::from(v)),
             None => DVec3::from(v),
         };
         let inits: Vec<ParticleInit> = (0..t.id.len())

@@ -22,7 +22,7 @@ use serde_json::Value;
 
 use super::RunResult;
 use super::sweep::{FindingSpec, Study, StudyRun, Trend};
-use crate::error::Error;
+use crate::error::{Error, RunError};
 use crate::pipeline::spec::TableFormat;
 
 /// Standard errors a difference must exceed to decide a finding.
@@ -54,25 +54,10 @@ fn numbers(summary: &Value) -> Vec<(String, f64)> {
     out
 }
 
-/// Each run's result as it stands on disk: a complete run analysed (its pipeline run again only
-/// when its summary is older than the run), the others by their state.
+/// Each run's result as it stands ([`super::result_so_far`]): from the record, a complete run
+/// analysed and recorded, the others by their state.
 pub fn results(study: &Study) -> Result<Vec<RunResult>, Error> {
-    study
-        .runs
-        .iter()
-        .map(|r| {
-            let manifest = super::read_manifest(&r.spec.dir);
-            match super::sweep::state(r).as_str() {
-                "complete" => super::analyse(&r.spec, &r.spec.dir.join("metrics"), &r.spec.pipeline_sets, manifest),
-                state => Ok(RunResult {
-                    status: state.replace(' ', "_"),
-                    error: manifest.as_ref().and_then(|m| m.error.clone()),
-                    manifest,
-                    summary: None,
-                }),
-            }
-        })
-        .collect()
+    study.runs.iter().map(|r| super::result_so_far(&r.spec)).collect()
 }
 
 /// The collected table: one row per run.
@@ -306,7 +291,7 @@ fn verdict_frame(verdicts: &[Verdict]) -> PolarsResult<DataFrame> {
 /// findings.{parquet,csv} and the figures. Returns the table's path.
 pub fn collect(study: &Study) -> Result<PathBuf, Error> {
     let results = results(study)?;
-    let polars_error = |e: PolarsError| Error::Run(format!("collecting the study: {e}"));
+    let polars_error = |e: PolarsError| Error::from(RunError::analysis("collecting the study", e));
     let df = table(study, &results).map_err(polars_error)?;
     let out = &study.out;
     std::fs::create_dir_all(out).map_err(|e| Error::io(format!("cannot create {}", out.display()), e))?;

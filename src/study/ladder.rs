@@ -21,7 +21,8 @@ use serde::Deserialize;
 use serde_json::Value;
 
 use super::{RunResult, RunSpec};
-use crate::error::Error;
+use crate::error::{Error, RunError};
+use crate::output::manifest::Status;
 use crate::sim::RunOptions;
 
 /// A ladder file (YAML).
@@ -42,6 +43,11 @@ pub struct LadderSpec {
     pub pipeline_set: Vec<String>,
     /// Per knob: its levels and which one is the reference.
     pub knobs: BTreeMap<String, KnobSpec>,
+    /// A folder (relative to the ladder file) to keep each finished point's result in
+    /// (`knob=K/level=L/result.json`, an analysis-only level's `analysis.json`): the report can
+    /// be written again, and the ladder continued, without the finished runs.
+    #[serde(default)]
+    pub record: Option<String>,
 }
 
 #[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
@@ -112,6 +118,8 @@ pub struct Analysis {
     /// The ladder's pipeline parameters, then the level's.
     pub pipeline_sets: Vec<(String, String)>,
     pub until_s: Option<f64>,
+    /// Its record file, when the ladder keeps one.
+    pub record: Option<PathBuf>,
 }
 
 /// The planned ladder: its runs (shared between points with the same overrides) and points.
@@ -154,6 +162,12 @@ pub fn plan(file: &Path, out: &Path) -> Result<Ladder, Error> {
     let pipeline_sets = parse_pipeline_sets("pipeline_set", &spec.pipeline_set)?;
     let scene = here.join(&spec.scene);
     let pipeline = here.join(&spec.pipeline);
+    let record = spec.record.as_ref().map(|r| here.join(r));
+    let in_record = |dir: &Path, name: &str| {
+        record
+            .as_ref()
+            .map(|r| r.join(dir.strip_prefix(out).expect("a point's directory is under the ladder's")).join(name))
+    };
     if spec.knobs.is_empty() {
         return Err(fail("knobs", "expected at least one knob".into()));
     }
@@ -198,12 +212,13 @@ pub fn plan(file: &Path, out: &Path) -> Result<Ladder, Error> {
                     all.extend(own);
                     // the point must be a valid, stable scene: refuse the ladder before any run
                     let (point, _) = crate::scene::load_with(&scene, &all)?;
-                    let check = crate::check::report(&point);
-                    crate::check::require_stable(&check).map_err(|e| {
+                    let check = crate::scene::check::report(&point);
+                    crate::scene::check::require_stable(&check).map_err(|e| {
                         fail(&lpath, format!("this level's scene is refused by the time-step check ({e}); loosen `stability` in its overrides if that is the point"))
                     })?;
                     estimated_cost.push(check.estimated_particle_steps);
                     runs.push(RunSpec {
+                        record: in_record(&dir, "result.json"),
                         dir,
                         scene: scene.clone(),
                         sets: all,
@@ -218,10 +233,14 @@ pub fn plan(file: &Path, out: &Path) -> Result<Ladder, Error> {
                 return Err(fail(&format!("{lpath}.until_s"), format!("a simulated time > 0 s, not {t}")));
             }
             let own_pipeline_sets = parse_pipeline_sets(&format!("{lpath}.pipeline_set"), own_pipeline_sets)?;
-            let analysis = (!own_pipeline_sets.is_empty() || until_s.is_some()).then(|| Analysis {
-                dir: out.join(format!("knob={knob}")).join(format!("level={level}")).join("metrics"),
-                pipeline_sets: pipeline_sets.iter().cloned().chain(own_pipeline_sets).collect(),
-                until_s,
+            let analysis = (!own_pipeline_sets.is_empty() || until_s.is_some()).then(|| {
+                let dir = out.join(format!("knob={knob}")).join(format!("level={level}"));
+                Analysis {
+                    record: in_record(&dir, "analysis.json"),
+                    dir: dir.join("metrics"),
+                    pipeline_sets: pipeline_sets.iter().cloned().chain(own_pipeline_sets).collect(),
+                    until_s,
+                }
             });
             points.push(Point {
                 knob: knob.clone(),
@@ -267,17 +286,55 @@ pub fn run(file: &Path, out: &Path, jobs: usize, options: &RunOptions) -> Result
         .iter()
         .map(|p| match &p.analysis {
             None => Ok(results[p.run].clone()),
-            Some(a) => analyse(&ladder.runs[p.run], &results[p.run], a),
+            Some(a) => analyse(&ladder.runs[p.run], &results[p.run], a, Some(options)),
+        })
+        .collect::<Result<_, _>>()?;
+    write_report(&ladder, &per_point, out)
+}
+
+/// The report of the points done so far (complete, unstable or recorded), simulating nothing;
+/// the other points are rows with their state (`partial`, `not_started`). Safe beside a running
+/// ladder: it reads the runs, and analyses only complete ones.
+pub fn report(file: &Path, out: &Path) -> Result<PathBuf, Error> {
+    let ladder = plan(file, out)?;
+    let results: Vec<RunResult> = ladder.runs.iter().map(super::result_so_far).collect::<Result<_, _>>()?;
+    let per_point: Vec<RunResult> = ladder
+        .points
+        .iter()
+        .map(|p| match &p.analysis {
+            None => Ok(results[p.run].clone()),
+            Some(a) => analyse(&ladder.runs[p.run], &results[p.run], a, None),
         })
         .collect::<Result<_, _>>()?;
     write_report(&ladder, &per_point, out)
 }
 
 /// An analysis-only level: its pipeline on the shared run (again only when its summary is older
-/// than the run), and the run's cost at `until_s`.
-fn analyse(spec: &RunSpec, run: &RunResult, a: &Analysis) -> Result<RunResult, Error> {
+/// than the run), and the run's cost at `until_s`; recorded when the ladder keeps a record. A
+/// shared run known only from its record is simulated again when this level has no record
+/// (with `options`; without, the level is `not_analysed`).
+fn analyse(spec: &RunSpec, run: &RunResult, a: &Analysis, options: Option<&RunOptions>) -> Result<RunResult, Error> {
     if run.status != "complete" {
         return Ok(run.clone());
+    }
+    let stamp = super::record::PipelineStamp::of(&spec.pipeline, &a.pipeline_sets)?;
+    let scene = run.manifest.as_ref().map(|m| crate::sim::identity_of_value(&m.scene));
+    if let (Some(file), Some(scene)) = (&a.record, &scene)
+        && let Some(recorded) = super::record::read(file, scene, &stamp)
+    {
+        return Ok(recorded);
+    }
+    let mut run = run.clone();
+    let complete_on_disk = super::read_manifest(&spec.dir).is_some_and(|m| m.status == Status::Complete);
+    if !complete_on_disk {
+        let Some(options) = options else {
+            let why = "its run is known only from the record: run the ladder to analyse this level".to_string();
+            return Ok(RunResult { status: "not_analysed".into(), error: Some(why), manifest: None, summary: None });
+        };
+        run = super::execute(&RunSpec { record: None, ..spec.clone() }, options)?;
+        if run.status != "complete" {
+            return Ok(run);
+        }
     }
     let failed = |why: String| RunResult { status: "failed".into(), error: Some(why), manifest: None, summary: None };
     let mut manifest = run.manifest.clone();
@@ -287,7 +344,11 @@ fn analyse(spec: &RunSpec, run: &RunResult, a: &Analysis) -> Result<RunResult, E
             Err(why) => return Ok(failed(why)),
         }
     }
-    super::analyse(spec, &a.dir, &a.pipeline_sets, manifest)
+    let result = super::analyse(spec, &a.dir, &a.pipeline_sets, manifest)?;
+    if let Some(file) = &a.record {
+        super::record::write(file, &result, &stamp)?;
+    }
+    Ok(result)
 }
 
 /// The cost of a run up to simulated time `t`, from its diagnostics (sampled every
@@ -420,7 +481,7 @@ pub fn report_frame(ladder: &Ladder, results: &[RunResult]) -> PolarsResult<Data
 }
 
 fn write_report(ladder: &Ladder, results: &[RunResult], out: &Path) -> Result<PathBuf, Error> {
-    let mut df = report_frame(ladder, results).map_err(|e| Error::Run(format!("the ladder's report: {e}")))?;
+    let mut df = report_frame(ladder, results).map_err(|e| RunError::analysis("the ladder's report", e))?;
     std::fs::create_dir_all(out).map_err(|e| Error::io(format!("cannot create {}", out.display()), e))?;
     let metadata = vec![("screenflow.ladder.points".to_string(), ladder.points.len().to_string())];
     for format in [crate::pipeline::spec::TableFormat::Parquet, crate::pipeline::spec::TableFormat::Csv] {
@@ -499,6 +560,7 @@ mod tests {
             sets: Vec::new(),
             pipeline: "p.yaml".into(),
             pipeline_sets: Vec::new(),
+            record: None,
         };
         let ladder = Ladder {
             runs: vec![spec("a"), spec("b"), spec("c")],

@@ -8,7 +8,7 @@ use std::path::Path;
 use plotters::prelude::*;
 use polars::prelude::*;
 
-use crate::error::Error;
+use crate::error::{Error, RunError};
 use crate::pipeline::figures::{CLASS_COLOURS, SIZE, err, legend, log_range, log_ticks, register_font, tick_label};
 use crate::study::ladder::METRICS;
 
@@ -51,12 +51,12 @@ pub fn draw(df: &DataFrame, dir: &Path) -> Result<(), Error> {
     register_font();
     for metric in METRICS {
         let (series, reference_wall) =
-            series(df, metric).map_err(|e| Error::Run(format!("ladder figure {metric}: {e}")))?;
+            series(df, metric).map_err(|e| RunError::analysis(format!("ladder figure {metric}"), e))?;
         let path = dir.join(format!("{metric}.png"));
         let root = BitMapBackend::new(&path, SIZE).into_drawing_area();
         plot(&root, metric, &series, reference_wall)
             .and_then(|_| root.present().map_err(err))
-            .map_err(|e| Error::Run(format!("ladder figure {}: {e}", path.display())))?;
+            .map_err(|e| RunError::analysis(format!("ladder figure {}", path.display()), e))?;
     }
     Ok(())
 }

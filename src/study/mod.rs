@@ -11,6 +11,7 @@ pub mod collect;
 pub mod export;
 pub mod ladder;
 pub mod ladder_figures;
+pub mod record;
 pub mod study_figures;
 pub mod sweep;
 
@@ -20,7 +21,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use serde_json::Value;
 
-use crate::error::Error;
+use crate::error::{Error, RunError};
 use crate::output::manifest::{Manifest, Status};
 use crate::scene::overrides::Override;
 use crate::sim::{self, RunOptions, SceneSource};
@@ -87,6 +88,8 @@ pub struct RunSpec {
     pub sets: Vec<Override>,
     pub pipeline: PathBuf,
     pub pipeline_sets: Vec<(String, String)>,
+    /// Its record file ([`record`]), when the study keeps one.
+    pub record: Option<PathBuf>,
 }
 
 /// What became of a run.
@@ -114,6 +117,8 @@ fn as_read_back(scene: &crate::scene::Scene) -> Value {
     serde_json::from_str(&text).expect("what serde_json writes it reads")
 }
 
+/// Whether a manifest's error is that of a run the guard stopped ([`RunError::Unstable`] and
+/// [`RunError::Escaped`] begin so).
 fn is_guard_stop(message: &str) -> bool {
     message.contains("went unstable")
 }
@@ -179,23 +184,95 @@ pub fn execute_all(
     Ok(results.into_inner().expect("no worker panics"))
 }
 
-/// Simulates (or resumes, or keeps) the run and runs its pipeline.
+impl RunSpec {
+    /// The identity of its resolved scene, as a manifest's compares ([`as_read_back`]).
+    fn scene_identity(&self) -> Result<String, Error> {
+        let (scene, _) = crate::scene::load_with(&self.scene, &self.sets)?;
+        Ok(sim::identity_of_value(&as_read_back(&scene)))
+    }
+
+    /// Why its directory cannot stand for it: it holds a run of another scene.
+    fn other_scene_in_dir(&self, manifest: &Manifest, identity: &str) -> Option<String> {
+        (sim::identity_of_value(&manifest.scene) != identity)
+            .then(|| format!("{} holds a run of another scene: remove it to run this point", self.dir.display()))
+    }
+
+    /// Records `result` when the study keeps a record.
+    fn keep_record(&self, result: &RunResult) -> Result<(), Error> {
+        match &self.record {
+            Some(file) => record::write(file, result, &record::PipelineStamp::of(&self.pipeline, &self.pipeline_sets)?),
+            None => Ok(()),
+        }
+    }
+}
+
+/// The result a run's record holds for it, when the record is of the same scene and pipeline
+/// and its directory holds no complete run (whose own analysis is then the newer).
+pub fn recorded(spec: &RunSpec) -> Result<Option<RunResult>, Error> {
+    let Some(file) = &spec.record else { return Ok(None) };
+    if read_manifest(&spec.dir).is_some_and(|m| m.status == Status::Complete) {
+        return Ok(None);
+    }
+    let stamp = record::PipelineStamp::of(&spec.pipeline, &spec.pipeline_sets)?;
+    Ok(record::read(file, &spec.scene_identity()?, &stamp))
+}
+
+/// A run's result as it stands, simulating nothing: from its record, or its directory's
+/// complete run analysed (and recorded), or its state (`unstable`, also recorded; `partial`,
+/// `not_started`, `failed`).
+pub fn result_so_far(spec: &RunSpec) -> Result<RunResult, Error> {
+    if let Some(result) = recorded(spec)? {
+        return Ok(result);
+    }
+    let manifest = read_manifest(&spec.dir);
+    if let Some(m) = &manifest
+        && let Some(why) = spec.other_scene_in_dir(m, &spec.scene_identity()?)
+    {
+        return Ok(RunResult { status: "failed".into(), error: Some(why), manifest: None, summary: None });
+    }
+    let result = match &manifest {
+        Some(m) if m.status == Status::Complete => {
+            analyse(spec, &spec.dir.join("metrics"), &spec.pipeline_sets, manifest)?
+        }
+        _ => {
+            let status = match &manifest {
+                None => "not_started",
+                Some(m) if m.error.as_deref().is_some_and(is_guard_stop) => "unstable",
+                Some(_) if crate::checkpoint::newest_valid(&spec.dir).0.is_some() => "partial",
+                Some(_) => "failed",
+            };
+            let error = manifest.as_ref().and_then(|m| m.error.clone());
+            RunResult { status: status.into(), error, manifest, summary: None }
+        }
+    };
+    spec.keep_record(&result)?;
+    Ok(result)
+}
+
+/// Simulates (or resumes, or keeps) the run and runs its pipeline; a run its record holds is
+/// taken from there. The result is recorded when the study keeps a record.
 pub fn execute(spec: &RunSpec, options: &RunOptions) -> Result<RunResult, Error> {
+    if let Some(result) = recorded(spec)? {
+        return Ok(result);
+    }
+    let result = simulate_and_analyse(spec, options)?;
+    spec.keep_record(&result)?;
+    Ok(result)
+}
+
+fn simulate_and_analyse(spec: &RunSpec, options: &RunOptions) -> Result<RunResult, Error> {
     let (scene, text) = crate::scene::load_with(&spec.scene, &spec.sets)?;
     let source = SceneSource { text, ..SceneSource::read(&spec.scene)? };
     let existing = read_manifest(&spec.dir);
-    if let Some(m) = &existing
-        && sim::identity_of_value(&m.scene) != sim::identity_of_value(&as_read_back(&scene))
+    if let Some(why) =
+        existing.as_ref().and_then(|m| spec.other_scene_in_dir(m, &sim::identity_of_value(&as_read_back(&scene))))
     {
-        return Err(Error::Refused(format!(
-            "{} holds a run of another scene: remove it to run this point",
-            spec.dir.display()
-        )));
+        return Err(Error::Refused(why));
     }
     let outcome = match &existing {
         Some(m) if m.status == Status::Complete => Ok(()),
         Some(m) if m.status == Status::Failed && m.error.as_deref().is_some_and(is_guard_stop) => {
-            Err(Error::Run(m.error.clone().unwrap_or_default()))
+            Err(RunError::RunFailed(m.error.clone().unwrap_or_default()).into())
         }
         Some(_) if crate::checkpoint::newest_valid(&spec.dir).0.is_some() => {
             sim::resume(&spec.dir, None, options).map(|_| ())
@@ -211,9 +288,14 @@ pub fn execute(spec: &RunSpec, options: &RunOptions) -> Result<RunResult, Error>
         Err(Error::Interrupted { message, .. }) => {
             return Ok(RunResult { status: "interrupted".into(), error: Some(message), manifest, summary: None });
         }
-        Err(Error::Run(message)) => {
-            let status = if is_guard_stop(&message) { "unstable" } else { "failed" };
-            return Ok(RunResult { status: status.into(), error: Some(message), manifest, summary: None });
+        Err(Error::Run(e)) => {
+            let unstable = match &*e {
+                RunError::Unstable { .. } | RunError::Escaped { .. } => true,
+                RunError::RunFailed(message) => is_guard_stop(message),
+                _ => false,
+            };
+            let status = if unstable { "unstable" } else { "failed" };
+            return Ok(RunResult { status: status.into(), error: Some(e.to_string()), manifest, summary: None });
         }
         Err(other) => return Err(other),
     }
@@ -234,8 +316,9 @@ pub(crate) fn analyse(
     if modified(&summary_path).zip(modified(&spec.dir.join("manifest.json"))).is_none_or(|(s, m)| s < m) {
         match crate::pipeline::run(&spec.pipeline, &spec.dir, Some(out), sets, false) {
             Ok(_) => {}
-            Err(Error::Run(message)) => {
-                return Ok(RunResult { status: "no_result".into(), error: Some(message), manifest, summary: None });
+            Err(Error::Run(e)) => {
+                let error = Some(e.to_string());
+                return Ok(RunResult { status: "no_result".into(), error, manifest, summary: None });
             }
             Err(other) => return Err(other),
         }

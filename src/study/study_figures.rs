@@ -10,7 +10,7 @@ use polars::prelude::DataFrame;
 
 use super::collect::{partition_curve, variant_mean};
 use super::sweep::Study;
-use crate::error::Error;
+use crate::error::{Error, RunError};
 use crate::pipeline::figures::{CLASS_COLOURS, SIZE, err, legend, log_range, log_ticks, register_font, tick_label};
 
 /// The metrics drawn against each series' variable, with their axis labels.
@@ -36,7 +36,7 @@ pub fn draw(study: &Study, df: &DataFrame, dir: &Path) -> Result<(), Error> {
         let root = BitMapBackend::new(&path, SIZE).into_drawing_area();
         partition(&root, name, &curves)
             .and_then(|_| root.present().map_err(err))
-            .map_err(|e| Error::Run(format!("study figure {}: {e}", path.display())))?;
+            .map_err(|e| RunError::analysis(format!("study figure {}", path.display()), e))?;
         for (metric, label) in AGAINST_VARIABLE {
             let values: Vec<(f64, f64, f64)> =
                 points.iter().filter_map(|(v, x)| variant_mean(df, v, metric).map(|(m, se)| (*x, m, se))).collect();
@@ -44,7 +44,7 @@ pub fn draw(study: &Study, df: &DataFrame, dir: &Path) -> Result<(), Error> {
             let root = BitMapBackend::new(&path, SIZE).into_drawing_area();
             against(&root, name, &series.variable, label, &values)
                 .and_then(|_| root.present().map_err(err))
-                .map_err(|e| Error::Run(format!("study figure {}: {e}", path.display())))?;
+                .map_err(|e| RunError::analysis(format!("study figure {}", path.display()), e))?;
         }
     }
     Ok(())

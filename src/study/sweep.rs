@@ -44,6 +44,11 @@ pub struct StudySpec {
     /// Finding name to what it claims (checked by `study collect`).
     #[serde(default)]
     pub findings: BTreeMap<String, FindingSpec>,
+    /// A folder (relative to the study file) to keep each finished run's result in
+    /// (`variant=V/seed=S/result.json`): `study collect` reads a run from there when its
+    /// directory is gone, and `study run` does not run it again.
+    #[serde(default)]
+    pub record: Option<String>,
 }
 
 #[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
@@ -168,8 +173,8 @@ pub fn plan(file: &Path, out: &Path) -> Result<Study, Error> {
                 sets.push(overrides::parse(&format!("seed={s}")).expect("a seed override parses"));
             }
             let (resolved, _) = crate::scene::load_with(&scene, &sets)?;
-            let check = crate::check::report(&resolved);
-            crate::check::require_stable(&check)
+            let check = crate::scene::check::report(&resolved);
+            crate::scene::check::require_stable(&check)
                 .map_err(|e| fail(&path, format!("this variant's scene is refused by the time-step check ({e})")))?;
             let key = format!("variant={name}/seed={}", seed.map_or("scene".to_string(), |s| s.to_string()));
             let mut run = StudyRun {
@@ -182,10 +187,12 @@ pub fn plan(file: &Path, out: &Path) -> Result<Study, Error> {
                     sets,
                     pipeline: here.join(&spec.pipeline),
                     pipeline_sets: pipeline_sets.clone(),
+                    record: None,
                 },
                 estimated_particle_steps: check.estimated_particle_steps,
             };
             run.spec.dir = out.join(run.key());
+            run.spec.record = spec.record.as_ref().map(|r| here.join(r).join(run.key()).join("result.json"));
             runs.push(run);
         }
     }
@@ -234,9 +241,13 @@ pub fn plan(file: &Path, out: &Path) -> Result<Study, Error> {
     Ok(Study { file: file.to_path_buf(), out: out.to_path_buf(), spec: spec.clone(), runs })
 }
 
-/// Where a run stands: `complete`, `unstable` or `failed` (with the cause), `partial` (a
-/// checkpoint to resume from), `not started`.
+/// Where a run stands: `complete`, `unstable` or `failed` (with the cause), `recorded` (its
+/// result in the study's record, not run again), `partial` (a checkpoint to resume from),
+/// `not started`.
 pub fn state(run: &StudyRun) -> String {
+    if matches!(super::recorded(&run.spec), Ok(Some(_))) {
+        return "recorded".into();
+    }
     match super::read_manifest(&run.spec.dir) {
         None => "not started".into(),
         Some(m) if m.status == Status::Complete => "complete".into(),

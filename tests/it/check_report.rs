@@ -10,7 +10,7 @@ fn report(scene: &str) -> serde_json::Value {
 
 /// Rayleigh time of the 2.8 mm class with the study's material: pi R sqrt(rho/G) /
 /// (0.1631 nu + 0.8766) with G = 5e7 / 2.9 = 1.7241e7 Pa: 57.94 us; dt = 5 us is 8.63 % of it
-/// (shared/reference/pilot-screen.md). Tolerance 0.5 % as the issue states.
+/// (docs/pilot-screen.md). Tolerance 0.5 % as the issue states.
 #[test]
 fn pilot_smallest_rayleigh_time_and_dt_fraction() {
     let r = report("scenes/pilot-90cm.yaml");
@@ -55,7 +55,8 @@ fn pilot_class_masses_and_feed_counts() {
 
 /// Hertz contact of two 2.8 mm spheres at 2.36 m/s (a drop from 140 mm at 0.5 m/s plus the
 /// deck's 0.628 m/s): t_c = 2.868 (m*^2/(R* Y*^2 v))^(1/5) with m* = 1.5517e-5 kg,
-/// R* = 0.7 mm, Y* = 3.1348e7 Pa: 146.69 us at 1 m/s (validation.md: 147 us), times v^-0.2.
+/// R* = 0.7 mm, Y* = 3.1348e7 Pa: 146.69 us at 1 m/s (docs/validation.md §6 T1: 147 us), times
+/// v^-0.2.
 #[test]
 fn pilot_contact_time_and_throw_number() {
     let r = report("scenes/pilot-90cm.yaml");
@@ -72,7 +73,7 @@ fn pilot_contact_time_and_throw_number() {
 }
 
 /// Open area of the study's open-area series: 49, 36 and 25 apertures of 10 x 10 mm per
-/// 150 x 150 mm panel: 21.78 %, 16.00 %, 11.11 % (shared/reference/pilot-screen.md).
+/// 150 x 150 mm panel: 21.78 %, 16.00 %, 11.11 % (docs/pilot-screen.md).
 #[test]
 fn open_area_series_prints_the_study_figures() {
     for (scene, printed, count) in [
@@ -98,7 +99,7 @@ fn unstable_dt_is_refused_with_the_accepted_dt() {
     assert!(err.contains("would be accepted"), "{err}");
 }
 
-/// The mixed moduli of the resolved scene (validation.md 1.2 and 1.8): for the study's rock
+/// The mixed moduli of the resolved scene (docs/validation.md §1.2 and §1.8): for the study's rock
 /// with itself Y* = E / (2 (1 - nu^2)) = 3.1348e7 Pa, G* = E / (4 (2 - nu)(1 + nu)) = 5.5617e6 Pa,
 /// beta(e = 0.3) = ln 0.3 / sqrt(ln^2 0.3 + pi^2) = -0.357857.
 #[test]

@@ -60,7 +60,7 @@ fn a_clump_class_is_scaled_to_its_sieve_size() {
     }
     assert!((class.particles_per_s - per_s).abs() <= 1e-12 * per_s);
     assert!((class.particle_mass_kg * class.particles_per_s - rate).abs() <= 1e-12 * rate);
-    let report = screenflow::check::report(&scene);
+    let report = screenflow::scene::check::report(&scene);
     let smallest = class.clumps.iter().flat_map(|k| k.spheres_m.iter().map(|s| s[3])).fold(f64::INFINITY, f64::min);
     let sphere_report = &report.classes[0];
     assert_eq!(sphere_report.clumps.len(), 2);
@@ -141,7 +141,7 @@ fn clump_variants_are_the_sphere_scenes_with_clumps() {
         let scene = screenflow::scene::load(&path).unwrap_or_else(|e| panic!("{name}: {e}"));
         let feed = scene.feed.as_ref().unwrap();
         assert!(feed.classes.iter().all(|c| c.shape == ParticleShape::Clump && c.clumps.len() == 3), "{name}");
-        let report = screenflow::check::report(&scene);
+        let report = screenflow::scene::check::report(&scene);
         assert!(report.stable, "{name}: dt {} above the stable {}", scene.dt_s, report.stable_dt_s);
     }
 }

@@ -1,14 +1,14 @@
 //! The deck in the DEM world: spheres pass apertures they fit through, rest on the rims of
-//! those they do not, and pass cleanly with Gaudin's probability (validation.md 5.3, T17), on a
-//! 10 mm plate and on a sheet (thickness 0); a tapered hole lets through a sphere that a
-//! straight one holds.
+//! those they do not, and pass cleanly with Gaudin's probability (docs/validation.md §5.3,
+//! §6 T17), on a 10 mm plate and on a sheet (thickness 0); a tapered hole lets through a sphere
+//! that a straight one holds.
 
 use dem::{DVec3, Interaction, Material, MaterialTable, ParticleInit, World, WorldConfig};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use screenflow::deck::ApertureLattice;
+use screenflow::deck::ApertureShape;
 use screenflow::scene::model::Deck;
-use screenflow::scene::raw::ApertureShape;
 use screenflow::sim::screen::deck_wall;
 
 /// A horizontal static deck of `panels x panels` panels of 200 mm, each with 10 x 10 square

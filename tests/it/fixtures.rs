@@ -50,3 +50,75 @@ fn a_missing_scene_file_is_bad_input() {
     assert_eq!(out.status.code(), Some(2));
     assert!(stderr(&out).contains("scenes/no-such-scene.yaml: cannot read the scene file"), "{}", stderr(&out));
 }
+
+/// A key no mapping of a scene has.
+const BOGUS_KEY: &str = "bogus_key_mm";
+
+/// The JSON pointer of every mapping in `v` (JSON is YAML: the copies are parsed as scenes).
+fn mapping_pointers(v: &serde_json::Value, pointer: String, out: &mut Vec<String>) {
+    match v {
+        serde_json::Value::Object(map) => {
+            out.push(pointer.clone());
+            for (k, child) in map {
+                mapping_pointers(child, format!("{pointer}/{k}"), out);
+            }
+        }
+        serde_json::Value::Array(items) => {
+            for (i, child) in items.iter().enumerate() {
+                mapping_pointers(child, format!("{pointer}/{i}"), out);
+            }
+        }
+        _ => {}
+    }
+}
+
+/// An unknown key in any mapping of any bundled scene is refused (exit 2) with the key named:
+/// in a struct, in a name-keyed map, and beside the tag of a kind
+/// (`layout: {count: {...}, bogus_key_mm: 1}`), where serde alone names neither.
+#[test]
+fn an_unknown_key_in_any_mapping_of_a_bundled_scene_is_named() {
+    let mut mappings = 0;
+    for file in yaml_files("scenes") {
+        let path = repo().join(&file);
+        let text = std::fs::read_to_string(&path).unwrap();
+        let doc: serde_json::Value = serde_saphyr::from_str(&text).unwrap_or_else(|e| panic!("{file}: {e}"));
+        let mut pointers = Vec::new();
+        mapping_pointers(&doc, String::new(), &mut pointers);
+        for pointer in pointers {
+            let mut copy = doc.clone();
+            let map = copy.pointer_mut(&pointer).and_then(|m| m.as_object_mut()).unwrap();
+            map.insert(BOGUS_KEY.into(), serde_json::json!(1));
+            let err = match screenflow::scene::parse(&path, &copy.to_string()) {
+                Ok(_) => panic!("{file}: a key `{BOGUS_KEY}` at `{pointer}` was accepted"),
+                Err(e) => e,
+            };
+            let message = err.to_string();
+            assert_eq!(err.exit_code(), 2, "{file} at `{pointer}`: {message}");
+            assert!(message.contains(BOGUS_KEY), "{file}: the key at `{pointer}` is not named: {message}");
+            mappings += 1;
+        }
+    }
+    // 32 scenes of a dozen or more mappings each
+    assert!(mappings > 32 * 12, "{mappings}");
+}
+
+/// The bundled study and ladders plan (every scene they name loads, every point passes the
+/// time-step check): `study plan` lists the surface study's twelve runs, and `ladder
+/// --report-only` writes one row per point of each ladder, simulating nothing.
+#[test]
+fn the_bundled_study_and_ladders_plan() {
+    let out = crate::common::scratch("bundled-studies");
+    let surface =
+        screenflow(&["study", "plan", "studies/surface.yaml", "--out", out.join("surface").to_str().unwrap()]);
+    assert_eq!(surface.status.code(), Some(0), "{}", stderr(&surface));
+    assert!(String::from_utf8_lossy(&surface.stdout).starts_with("12 runs (12 variants x 1 seed(s))"));
+    for (ladder, points) in [("error-vs-runtime", 22), ("error-vs-runtime-clumps", 3)] {
+        let dir = out.join(ladder);
+        let file = format!("studies/{ladder}.yaml");
+        let report = screenflow(&["ladder", &file, "--out", dir.to_str().unwrap(), "--report-only", "--quiet"]);
+        assert_eq!(report.status.code(), Some(0), "{ladder}: {}", stderr(&report));
+        let rows = crate::clump_screen::duckdb_rows(&dir, "SELECT count(*) FROM 'RUN/report.parquet'");
+        assert_eq!(rows, vec![points.to_string()], "{ladder}: one row per point");
+        assert!(!dir.join("knob=reference").exists(), "{ladder}: --report-only simulated");
+    }
+}

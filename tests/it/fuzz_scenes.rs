@@ -168,7 +168,7 @@ proptest! {
         match screenflow::scene::parse(path, &mutated) {
             Ok(scene) => {
                 // a scene that resolves also reports and serializes without trouble
-                let report = screenflow::check::report(&scene);
+                let report = screenflow::scene::check::report(&scene);
                 let _ = serde_json::to_string(&report).unwrap();
                 let _ = serde_json::to_string(&scene).unwrap();
             }

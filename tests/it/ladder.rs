@@ -1,14 +1,30 @@
 //! The ladder of fidelity levels (tests/ladders/smoke.yaml): every point runs or is kept, an
-//! unstable one is a row with its cause, the report's numbers are the runs' own, and a second
-//! invocation runs nothing again.
+//! unstable one is a row with its cause, the report's numbers are the runs' own, a second
+//! invocation runs nothing again, and the ladder's record stands for its runs once they are gone.
 
 use crate::clump_screen::duckdb_rows;
-use crate::common::{scratch, screenflow, stderr};
+use crate::common::{repo, scratch, screenflow, stderr};
 
 #[test]
 fn the_ladder_reports_error_against_run_time() {
+    // the CI ladder with a record kept beside it, in scratch (its scene and pipeline absolute)
+    let work = scratch("ladder-smoke-file");
+    let text = std::fs::read_to_string(repo().join("tests/ladders/smoke.yaml"))
+        .unwrap()
+        .replace("../../scenes/", &format!("{}/scenes/", repo().display()))
+        .replace("../pipelines/", &format!("{}/tests/pipelines/", repo().display()));
+    let ladder = work.join("smoke.yaml");
+    std::fs::write(&ladder, format!("{text}record: record\n")).unwrap();
     let out = scratch("ladder-smoke");
-    let args = ["ladder", "tests/ladders/smoke.yaml", "--out", out.to_str().unwrap(), "--jobs", "2", "--quiet"];
+    let args = ["ladder", ladder.to_str().unwrap(), "--out", out.to_str().unwrap(), "--jobs", "2", "--quiet"];
+    let report_only = [&args[..], &["--report-only"]].concat();
+    // before anything ran, the report has every point, not started, and nothing is simulated
+    let nothing = screenflow(&report_only);
+    assert_eq!(nothing.status.code(), Some(0), "{}", stderr(&nothing));
+    let states = duckdb_rows(&out, "SELECT DISTINCT status FROM 'RUN/report.parquet'");
+    assert_eq!(states, vec!["not_started".to_string()]);
+    assert_eq!(duckdb_rows(&out, "SELECT count(*) FROM 'RUN/report.parquet'"), vec!["12".to_string()]);
+    assert!(!out.join("knob=reference").exists(), "--report-only simulated something");
     let first = screenflow(&args);
     assert_eq!(first.status.code(), Some(0), "{}", stderr(&first));
     for f in ["report.parquet", "report.csv", "report.md", "figures/efficiency.png", "figures/d50_mm.png"] {
@@ -110,6 +126,28 @@ fn the_ladder_reports_error_against_run_time() {
     let again = screenflow(&args);
     assert_eq!(again.status.code(), Some(0), "{}", stderr(&again));
     assert_eq!(stamp("knob=time_step/level=rayleigh_0.15/manifest.json"), before);
+
+    // The record: one file per run (the unstable one too) and per analysis-only level. With the
+    // runs gone the ladder simulates nothing and writes the same report, to the byte.
+    let record = work.join("record");
+    for file in [
+        "knob=reference/level=reference/result.json",
+        "knob=time_step/level=rayleigh_0.9/result.json",
+        "knob=width/level=strip_3/result.json",
+        "knob=window/level=until_0.7/analysis.json",
+        "knob=window/level=start_0.6/analysis.json",
+    ] {
+        assert!(record.join(file).exists(), "{file}");
+    }
+    let report = std::fs::read_to_string(out.join("report.csv")).unwrap();
+    std::fs::remove_dir_all(&out).unwrap();
+    let from_record = screenflow(&args);
+    assert_eq!(from_record.status.code(), Some(0), "{}", stderr(&from_record));
+    assert!(!out.join("knob=reference/level=reference/manifest.json").exists(), "the base was simulated again");
+    assert_eq!(std::fs::read_to_string(out.join("report.csv")).unwrap(), report);
+    let again = screenflow(&report_only);
+    assert_eq!(again.status.code(), Some(0), "{}", stderr(&again));
+    assert_eq!(std::fs::read_to_string(out.join("report.csv")).unwrap(), report, "--report-only from the record");
 }
 
 #[test]

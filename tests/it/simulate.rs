@@ -165,6 +165,8 @@ fn an_unstable_run_stops_with_exit_1_and_keeps_its_files() {
     assert!(err.contains("particle 1 at t = 1.000000e-4 s (step 100)"), "{err}");
     assert!(err.contains("exceeds 20 m/s"), "{err}");
     assert!(err.contains("there is no checkpoint"), "{err}");
+    // and the next step, on a line of its own
+    assert!(err.lines().any(|l| l.starts_with("hint: a smaller time step")), "{err}");
     let m = manifest(&run);
     assert_eq!(m["status"], "failed");
     assert!(m["error"].as_str().unwrap().contains("speed"), "{m}");

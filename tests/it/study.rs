@@ -190,3 +190,62 @@ fn a_bad_study_is_refused_naming_the_key() {
     assert_eq!(only.status.code(), Some(2), "{}", stderr(&only));
     assert!(stderr(&only).contains("not a run of this study"), "{}", stderr(&only));
 }
+
+/// A study's record stands for its runs: with the run gone, `study plan` says it is recorded,
+/// `study run` simulates nothing and `study collect` writes the run's own numbers; analysed with
+/// other pipeline parameters, the record no longer stands for it.
+#[test]
+fn a_study_record_stands_for_its_runs_once_they_are_gone() {
+    let work = scratch("study-record");
+    let file = work.join("study.yaml");
+    let write_study_of = |end_s: &str, thickness_mm: &str| {
+        let repo = crate::common::repo().display().to_string();
+        let text = format!(
+            "description: one run kept in a record\n\
+             pipeline: {repo}/tests/pipelines/good/fixed_window.yaml\n\
+             pipeline_set: [start_s=0.4, end_s={end_s}, batches=4, cut_size_mm=10.5]\n\
+             set: [time.duration_s=1.0, fidelity.strip_pitches=3]\n\
+             variants:\n  sheet: {{scene: {repo}/scenes/smoke.yaml, set: [deck.thickness_mm={thickness_mm}]}}\n\
+             record: record\n"
+        );
+        std::fs::write(&file, text).unwrap();
+    };
+    let write_study = |end_s: &str| write_study_of(end_s, "0");
+    write_study("1.0");
+    let (study, out) = (file.to_str().unwrap(), work.join("out"));
+    let out_arg = out.to_str().unwrap();
+    let key = "variant=sheet/seed=scene";
+    let run = screenflow(&["study", "run", study, "--out", out_arg, "--quiet"]);
+    assert_eq!(run.status.code(), Some(0), "{}", stderr(&run));
+    let recorded = read_json(&work.join("record").join(key).join("result.json"));
+    let summary = read_json(&out.join(key).join("metrics/summary.json"));
+    assert_eq!(recorded["status"], "complete");
+    assert_eq!(recorded["summary"], summary);
+    assert_eq!(recorded["manifest"], read_json(&out.join(key).join("manifest.json")));
+
+    std::fs::remove_dir_all(&out).unwrap();
+    let plan = stdout(&screenflow(&["study", "plan", study, "--out", out_arg]));
+    assert!(plan.contains(" recorded"), "{plan}");
+    let again = screenflow(&["study", "run", study, "--out", out_arg, "--quiet"]);
+    assert_eq!(again.status.code(), Some(0), "{}", stderr(&again));
+    assert!(!out.join(key).join("manifest.json").exists(), "the recorded run was simulated again");
+    let collect = screenflow(&["study", "collect", study, "--out", out_arg, "--quiet"]);
+    assert_eq!(collect.status.code(), Some(0), "{}", stderr(&collect));
+    let rows = duckdb_rows(&out, "SELECT status, undersize_recovery FROM read_parquet('RUN/study.parquet')");
+    let v: Vec<&str> = rows[0].split_whitespace().collect();
+    assert_eq!(v[0], "complete", "{rows:?}");
+    assert_eq!(v[1].parse::<f64>().unwrap(), summary["undersize_recovery"].as_f64().unwrap());
+
+    write_study("0.9");
+    let plan = stdout(&screenflow(&["study", "plan", study, "--out", out_arg]));
+    assert!(plan.contains("not started") && !plan.contains(" recorded"), "{plan}");
+
+    // a run of another scene in the run's directory is not taken for it
+    let rerun = screenflow(&["study", "run", study, "--out", out_arg, "--quiet"]);
+    assert_eq!(rerun.status.code(), Some(0), "{}", stderr(&rerun));
+    write_study_of("0.9", "3");
+    let collect = screenflow(&["study", "collect", study, "--out", out_arg, "--quiet"]);
+    assert_eq!(collect.status.code(), Some(0), "{}", stderr(&collect));
+    let rows = duckdb_rows(&out, "SELECT status, cause FROM read_parquet('RUN/study.parquet')");
+    assert!(rows[0].starts_with("failed") && rows[0].contains("holds a run of another scene"), "{rows:?}");
+}

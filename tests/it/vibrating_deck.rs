@@ -1,12 +1,13 @@
 //! A single sphere on the vibrating inclined deck: it leaves the deck when the deck's
 //! acceleration normal to its surface first exceeds gravity's normal component (the throw
-//! number, validation.md T16), and it is carried along the deck.
+//! number, docs/validation.md §6 T16), and it is carried along the deck.
 
 use dem::{DVec3, Interaction, Material, MaterialTable, ParticleInit, World, WorldConfig};
 use screenflow::deck::ApertureLattice;
+use screenflow::deck::ApertureShape;
+use screenflow::deck::DeckFrame;
 use screenflow::scene::model::{Deck, Vibration};
-use screenflow::scene::raw::ApertureShape;
-use screenflow::sim::screen::{DeckFrame, deck_wall};
+use screenflow::sim::screen::deck_wall;
 
 const G: f64 = 9.81;
 

@@ -1,5 +1,5 @@
 //! Hertz normal force with the restitution-derived dashpot of LIGGGHTS-PUBLIC
-//! `src/normal_model_hertz.h` (validation.md §1.3):
+//! `src/normal_model_hertz.h` (docs/validation.md §1.3):
 //!
 //! ```text
 //! sqrtval = sqrt(R* δn)

@@ -1,7 +1,7 @@
 //! Materials and the per-pair table of derived contact constants.
 //!
 //! Mixing rules of LIGGGHTS-PUBLIC `src/global_properties.cpp` (`createYeff`, `createGeff`,
-//! `createBetaEff`), validation.md §1.2:
+//! `createBetaEff`), docs/validation.md §1.2:
 //!
 //! ```text
 //! Y* = 1 / ((1-ν_i²)/Y_i + (1-ν_j²)/Y_j)
@@ -44,7 +44,7 @@ impl Default for Interaction {
 
 /// Constants of the contact law for one pair of materials, derived once.
 ///
-/// With `sqrtval = sqrt(R* δ)` (validation.md §1.3):
+/// With `sqrtval = sqrt(R* δ)` (docs/validation.md §1.3):
 /// `k_n δ = y43 · sqrtval · δ`, `S_n = y2 · sqrtval`, `γ_n = damp · sqrt(S_n m*)`,
 /// `k_t = g8 · sqrtval`, `γ_t = gt_over_gn · γ_n` (because `S_t/S_n = 4G*/Y*`).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

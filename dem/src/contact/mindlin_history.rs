@@ -1,5 +1,5 @@
 //! Mindlin tangential spring with per-contact history, Coulomb truncation and damping only
-//! while sticking: LIGGGHTS-PUBLIC `src/tangential_model_history.h` (validation.md §1.4).
+//! while sticking: LIGGGHTS-PUBLIC `src/tangential_model_history.h` (docs/validation.md §1.4).
 //!
 //! ```text
 //! shear += vtr dt                      # vtr = relative tangential velocity of the contact points

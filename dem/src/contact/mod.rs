@@ -1,5 +1,5 @@
 //! Contact law of LIGGGHTS `pair gran model hertz tangential history rolling_friction cdt|epsd2`
-//! (validation.md §1): one file per model, combined here into the pair and wall kernels.
+//! (docs/validation.md §1): one file per model, combined here into the pair and wall kernels.
 //!
 //! The kernels are generic over what a scene needs (`FRIC`: tangential history; `ROLL`:
 //! [`ROLL_NONE`], [`ROLL_CDT`], [`ROLL_EPSD2`]; `CLAMP`: `limitForce on`), so a scene without
@@ -15,6 +15,7 @@ pub mod hertz;
 pub mod lanes;
 pub mod material;
 pub mod mindlin_history;
+pub(crate) mod pair_pass;
 pub mod rolling_cdt;
 pub mod rolling_epsd2;
 pub mod timestep;

@@ -1,5 +1,5 @@
 //! Rolling resistance `cdt` (constant directional torque): LIGGGHTS-PUBLIC
-//! `src/rolling_model_cdt.h` (validation.md §1.5); model type "A" of Ai, Chen, Rotter & Ooi
+//! `src/rolling_model_cdt.h` (docs/validation.md §1.5); model type "A" of Ai, Chen, Rotter & Ooi
 //! (2011) Powder Technol. 206:269.
 //!
 //! ```text

@@ -1,5 +1,5 @@
 //! Rolling resistance `epsd2` (elastic–plastic spring, no dashpot): LIGGGHTS-PUBLIC
-//! `src/rolling_model_epsd2.h` (validation.md §1.6); model type "C" of Ai, Chen, Rotter & Ooi
+//! `src/rolling_model_epsd2.h` (docs/validation.md §1.6); model type "C" of Ai, Chen, Rotter & Ooi
 //! (2011) Powder Technol. 206:269; Wensrich & Katterfeld (2012) Powder Technol. 217:409.
 //!
 //! ```text

@@ -1,4 +1,4 @@
-//! Time-step criteria (validation.md §3.1).
+//! Time-step criteria (docs/validation.md §3.1).
 //!
 //! * Rayleigh time (LIGGGHTS `fix check/timestep/gran`, [L] `src/fix_check_timestep_gran.cpp`):
 //!   `T_R = π R sqrt(ρ/G) / (0.1631 ν + 0.8766)`, `G = E / (2(1+ν))`.
@@ -36,7 +36,7 @@ pub fn hertz_impact(y_eff: f64, r_eff: f64, m_eff: f64, v: f64) -> HertzImpact {
 }
 
 /// Time-step figures of a set of materials and sizes (for a `check` command: flag
-/// `dt > f · min(T_R, t_c / N)` before running, validation.md §3 and T3).
+/// `dt > f · min(T_R, t_c / N)` before running, docs/validation.md §3 and §6 T3).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Stability {
     /// Smallest Rayleigh time over the materials at the smallest radius, s.

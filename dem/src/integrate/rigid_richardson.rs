@@ -1,6 +1,6 @@
 //! Rigid-body integration of multi-sphere clumps as LIGGGHTS `fix multisphere` does it
 //! ([L] `src/fix_multisphere.cpp` `initial_integrate/final_integrate`, LAMMPS
-//! `MathExtra::richardson` in `src/math_extra.cpp`; validation.md §2.4). One step n → n+1:
+//! `MathExtra::richardson` in `src/math_extra.cpp`; docs/validation.md §2.4). One step n → n+1:
 //!
 //! ```text
 //! initial:  V_{n+½} = V_n + (dt/2) F_n/M ;  X_{n+1} = X_n + dt V_{n+½} ;  L_{n+½} = L_n + (dt/2) T_n

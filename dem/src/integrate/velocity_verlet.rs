@@ -1,5 +1,5 @@
 //! Velocity Verlet in the order of LAMMPS/LIGGGHTS `fix nve/sphere`
-//! ([L] `src/fix_nve_sphere.cpp`, validation.md §1.7). One step n → n+1:
+//! ([L] `src/fix_nve_sphere.cpp`, docs/validation.md §1.7). One step n → n+1:
 //!
 //! ```text
 //! initial_integrate:  v_{n+½} = v_n + (dt/2) F_n/m ;  x_{n+1} = x_n + dt v_{n+½}
@@ -61,4 +61,35 @@ pub fn final_integrate(
     let half = 0.5 * dt;
     *vel += force * (half * inv_mass);
     *omega += torque * (half * inv_inertia);
+}
+
+/// The end of a force evaluation for a range of particles: gravity `g` added to each force and,
+/// with `kick`, the second half kick. A particle with `body[i] != NO_BODY` is a sub-sphere
+/// (its body takes its force and moves it): left alone. `body` is empty in a world without
+/// bodies.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub fn gravity_and_kick(
+    dt: f64,
+    g: DVec3,
+    kick: bool,
+    force: &mut [DVec3],
+    torque: &[DVec3],
+    vel: &mut [DVec3],
+    omega: &mut [DVec3],
+    mass: &[f64],
+    inv_mass: &[f64],
+    inv_inertia: &[f64],
+    body: &[u32],
+) {
+    for i in 0..force.len() {
+        if !body.is_empty() && body[i] != crate::body::NO_BODY {
+            continue;
+        }
+        let f = force[i] + g * mass[i];
+        force[i] = f;
+        if kick {
+            final_integrate(dt, &mut vel[i], &mut omega[i], f, torque[i], inv_mass[i], inv_inertia[i]);
+        }
+    }
 }

@@ -13,6 +13,7 @@
 use glam::DVec3;
 
 use super::Periodicity;
+use crate::rounding::floor;
 
 /// The slabs of one neighbour build.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -61,7 +62,7 @@ impl Blocks {
         if self.n == 1 {
             return 0;
         }
-        (((x.x - self.lo) / self.width).floor().max(0.0) as usize).min(self.n - 1) as u16
+        ((floor((x.x - self.lo) / self.width).max(0.0) as usize).min(self.n - 1)) as u16
     }
 
     /// Number of boundaries.

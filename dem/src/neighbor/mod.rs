@@ -16,6 +16,7 @@
 pub mod blocks;
 pub mod multilevel_grid;
 pub mod pair_list;
+pub(crate) mod rebuild;
 pub mod units;
 
 use glam::DVec3;

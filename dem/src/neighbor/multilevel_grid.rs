@@ -18,6 +18,7 @@
 use glam::DVec3;
 
 use super::Periodicity;
+use crate::rounding::floor;
 
 /// One level of the grid (cells index the particles after the sort permutation).
 #[derive(Clone, Debug, Default)]
@@ -194,8 +195,8 @@ impl MultiLevelGrid {
             let mut lo = [0i64; 3];
             let mut hi = [0i64; 3];
             for a in 0..3 {
-                let l = ((x[a] - e - g.origin[a]) * g.inv_h[a]).floor();
-                let h = ((x[a] + e - g.origin[a]) * g.inv_h[a]).floor();
+                let l = floor((x[a] - e - g.origin[a]) * g.inv_h[a]);
+                let h = floor((x[a] + e - g.origin[a]) * g.inv_h[a]);
                 if g.periodic[a] {
                     // an extent beyond the box or not finite (only from corrupt input: a sane
                     // search covers at most three cells) visits every cell once
@@ -235,7 +236,7 @@ impl GridLevel {
     fn cell_index(&self, x: DVec3) -> usize {
         let mut c = [0i64; 3];
         for a in 0..3 {
-            c[a] = (((x[a] - self.origin[a]) * self.inv_h[a]).floor() as i64).clamp(0, self.n[a] - 1);
+            c[a] = (floor((x[a] - self.origin[a]) * self.inv_h[a]) as i64).clamp(0, self.n[a] - 1);
         }
         ((c[2] * self.n[1] + c[1]) * self.n[0] + c[0]) as usize
     }

@@ -1,6 +1,6 @@
 //! Loader for particle beds in CSV:
 //! `id,x_m,y_m,z_m,radius_m[,vx_m_s,vy_m_s,vz_m_s[,wx_rad_s,wy_rad_s,wz_rad_s]]`
-//! (the format of shared/bench/bed-*.csv, made by `data2csv.py`). Columns are found by their
+//! (the format of the dense-bed packings, scenes/data/bed-*.csv.zst uncompressed). Columns are found by their
 //! header names, in any order; the velocity columns are optional (missing = 0).
 //! Errors name the file, the line (1-based) and the column.
 

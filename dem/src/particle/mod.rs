@@ -2,9 +2,9 @@
 //!
 //! Free spheres and the sub-spheres of rigid bodies ([`crate::body`]). Solid-sphere inertia
 //! I = 2/5 m R² (scalar); `inv_inertia = 0` locks rotation and `inv_mass = 0` fixes a particle in
-//! place (frozen partner: m* = m_other, validation.md §1.1). A sub-sphere has its body's index in
-//! `body_indices()` (free spheres: [`crate::body::NO_BODY`]), its body's id and mass, and
-//! `inv_inertia = 0`; the body integrator sets its position, velocity and angular velocity.
+//! place (frozen partner: m* = m_other, docs/validation.md §1.1). A sub-sphere has its body's
+//! index in `body_indices()` (free spheres: [`crate::body::NO_BODY`]), its body's id and mass,
+//! and `inv_inertia = 0`; the body integrator sets its position, velocity and angular velocity.
 //!
 //! Indices into the columns change when the world re-sorts particles spatially (at neighbour
 //! list rebuilds) or removes particles (compaction that keeps the order of the survivors);

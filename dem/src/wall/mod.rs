@@ -8,18 +8,20 @@
 //!
 //! The world moves a geometry by its wall's motion: it asks the geometry about
 //! `centre − displacement(t)`, then shifts the contact points back and adds the wall velocity,
-//! which enters the relative velocity of the contact (validation.md §5.4, LIGGGHTS
+//! which enters the relative velocity of the contact (docs/validation.md §5.4, LIGGGHTS
 //! `fix move/mesh`). Built-in shapes are an enum (inlined); any other shape plugs in through
 //! [`WallGeometry`] as [`WallShape::Custom`].
 
 pub mod aabox;
 pub mod motion;
+pub(crate) mod pass;
 pub mod plane;
 
 use glam::DVec3;
 
 pub use aabox::AaBox;
 pub use motion::Motion;
+pub use pass::WallState;
 pub use plane::Plane;
 
 /// One contact of a sphere with a wall.
@@ -44,6 +46,15 @@ pub trait WallGeometry: Send + Sync {
     fn contacts(&self, centre: DVec3, radius: f64, out: &mut Vec<WallContact>);
     /// Called once per force evaluation, before any `contacts`, with the simulated time.
     fn set_time(&mut self, _t: f64) {}
+    /// Whether a sphere of `radius` whose centre is within `margin` of `centre` (in the
+    /// geometry's frame, as `contacts` takes it) can touch the geometry. The world asks at each
+    /// neighbour build, with `margin` covering what the sphere and the wall can move until the
+    /// next one, and skips `contacts` for the spheres it says false for until then: it must be
+    /// true wherever `contacts` could find a contact, and give the same answer for a centre
+    /// moved by a period of the world's periodic axes. The default: always true.
+    fn may_touch(&self, _centre: DVec3, _radius: f64, _margin: f64) -> bool {
+        true
+    }
 }
 
 /// Built-in shapes plus user geometry.
@@ -116,6 +127,16 @@ impl Wall {
         self.displacement = d;
         self.velocity = v;
         self.shape.set_time(t);
+    }
+
+    /// [`WallGeometry::may_touch`] of a custom wall at the pose of the last `set_time`, `margin`
+    /// grown by the most the wall can move from it; a plane or box: true (their contact test
+    /// costs no more).
+    pub(crate) fn may_touch(&self, centre: DVec3, radius: f64, margin: f64) -> bool {
+        match &self.shape {
+            WallShape::Custom(g) => g.may_touch(centre - self.displacement, radius, margin + self.motion.excursion()),
+            WallShape::Plane(_) | WallShape::Box(_) => true,
+        }
     }
 
     /// Contacts in world coordinates, at the pose of the last `set_time`.

@@ -3,7 +3,7 @@
 //! Sinusoidal translation `x(t) = x0 + d (A sin(ω t + φ) + c)` with velocity
 //! `d A ω cos(ω t + φ)`, `d` a unit vector. LAMMPS `wiggle` / the benchmark floor is
 //! `φ = −π/2, c = A`: `x(t) = x0 + A d (1 − cos ω t)`, starting at rest at its lowest point
-//! (shared/bench/README.md). LIGGGHTS `move/mesh wiggle` is `φ = 0, c = 0`.
+//! (the dense-bed benchmark, dem/examples/bed.rs). LIGGGHTS `move/mesh wiggle` is `φ = 0, c = 0`.
 
 use glam::DVec3;
 
@@ -47,6 +47,13 @@ impl Motion {
             omega: 2.0 * std::f64::consts::PI * frequency_hz,
             phase: -std::f64::consts::FRAC_PI_2,
             offset: amplitude,
+        }
+    }
+    /// The most the displacement at one time can differ from that at another, m.
+    pub fn excursion(&self) -> f64 {
+        match *self {
+            Motion::Static => 0.0,
+            Motion::Sinusoidal { amplitude, .. } => 2.0 * amplitude.abs(),
         }
     }
     /// (displacement, velocity) at time t.

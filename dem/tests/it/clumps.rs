@@ -1,4 +1,4 @@
-//! Rigid multi-sphere bodies (validation.md §2, §6 T14, T15): a one-sphere body is a sphere,
+//! Rigid multi-sphere bodies (docs/validation.md §2, §6 T14, T15): a one-sphere body is a sphere,
 //! torque-free rotation, the dumbbell drop, static friction on an incline, no intra-body
 //! contact, thread-count determinism.
 
@@ -171,7 +171,7 @@ fn free_top(dt: f64) -> (f64, f64, f64, u32) {
 
 /// T14: |L| conserved to 1e-12 relative (L is integrated in the space frame: without torque it
 /// is exact; what is measured here is L rebuilt from ω and the orientation, so round-off only);
-/// |q| = 1 to 1e-12; the E_rot error is O(dt²) (validation.md §2.4) or better: each halving
+/// |q| = 1 to 1e-12; the E_rot error is O(dt²) (docs/validation.md §2.4) or better: each halving
 /// of dt (4e-4, 2e-4, 1e-4 s; ω dt ≤ 8e-3) shrinks the largest relative error over the run at
 /// least 3.5×. Measured: 8.0× both times, i.e. O(dt³) for this torque-free tumbling top (the
 /// Richardson extrapolation cancels the leading orientation error term; with L exact, the

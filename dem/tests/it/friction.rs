@@ -144,8 +144,9 @@ fn sliding_sphere_starts_rolling() {
 }
 
 /// T13: rolling resistance. A sphere rolling at 0.1 m/s on a plane, μ = 0.5, μr = 0.01.
-/// CDT on a wall: M = μr k_n δ cr, so a = M cr/(I + m cr²) = (5/7) μr g (1 − O(δ/R)); validation.md
-/// writes ×(1 − δ/2R); both are 0.0700 m/s² to 1e-3 here (δ/R = 1.1e-3). Tolerance 0.5 %.
+/// CDT on a wall: M = μr k_n δ cr, so a = M cr/(I + m cr²) = (5/7) μr g (1 − O(δ/R));
+/// docs/validation.md §6 T13 writes ×(1 − δ/2R); both are 0.0700 m/s² to 1e-3 here
+/// (δ/R = 1.1e-3). Tolerance 0.5 %.
 /// At rest CDT chatters: its torque flips sign every step (the half-step ω flips; the full-step ω
 /// stays below μr m g R dt / I), while EPSD2 (spring, limit μr|F_n|R) decelerates the same way while
 /// rolling and then stops without chatter.

@@ -56,7 +56,7 @@ fn hertz_elastic_impact_soft_high_speed() {
     for &(v, dr, tc_doc) in &table {
         let tab = study(1.0);
         let h = hertz_pair(&tab, R, R, v);
-        // the closed form reproduces validation.md's numbers to their printed digits
+        // the closed form reproduces docs/validation.md §6 T1 to its printed digits
         assert!((h.delta_max / R - dr).abs() < 0.0006, "{v}: {}", h.delta_max / R);
         assert!(rel(h.contact_time, tc_doc) < 0.004, "{v}: {}", h.contact_time);
         let imp = head_on(tab, R, R, v, dt, false);
@@ -105,9 +105,10 @@ fn hertz_damped_impact_matches_liggghts_order_reference() {
 }
 
 /// T3: stiff particles (E = 7e10, T_R = 1.55e-6 s), dt = f T_R. Reference values from the
-/// Appendix A script with T_R = 1.55e-6 (re-run here; validation.md prints 0.3003 for f = 0.1 and
-/// 0.2996 for f = 0.2 where the script gives 0.30002 and 0.29927 — see the report). Relative
-/// tolerance 1e-3: same arithmetic, differences are round-off amplified over few steps.
+/// Appendix A script with T_R = 1.55e-6 (re-run here, as listed in docs/validation.md §6 T3; an
+/// earlier print gave 0.3003 for f = 0.1 and 0.2996 for f = 0.2 where the script gives 0.30002
+/// and 0.29927). Relative tolerance 1e-3: same arithmetic, differences are round-off amplified
+/// over few steps.
 #[test]
 fn stiff_dt_sweep_reproduces_reference_restitution() {
     let tr = 1.55e-6;
@@ -187,9 +188,10 @@ fn energy_conserved_through_elastic_contact() {
 /// T19: time-step convergence for the pair (T1/T2) and the wall (T4). The step phase at contact
 /// onset scatters the error, so the order is a least-squares slope of log|error| vs log dt over
 /// dt/2^k, k = 0..4 (dt = 5e-6 s). Elastic (e = 1): e_out (exact 1) and F_max (closed form) converge
-/// at second order: slope > 1.7. Damped (e = 0.3): validation.md expects second order too, but the
-/// LIGGGHTS order evaluates the dashpot with v_{n+1/2}, an O(dt) lag: e_out converges at FIRST order
-/// (the Appendix A script shows the same); slope in 0.7..1.5 — a second-order dashpot would fail it.
+/// at second order: slope > 1.7. Damped (e = 0.3): docs/validation.md §6 T19 first asked second
+/// order too, but the LIGGGHTS order evaluates the dashpot with v_{n+1/2}, an O(dt) lag: e_out
+/// converges at FIRST order (the Appendix A script shows the same); slope in 0.7..1.5 — a
+/// second-order dashpot would fail it.
 #[test]
 fn restitution_and_peak_force_converge_in_dt() {
     fn slope(errs: &[(f64, f64)]) -> f64 {
@@ -236,8 +238,8 @@ fn restitution_and_peak_force_converge_in_dt() {
 
 /// Chung & Ooi (2011) test 1: elastic impact of identical spheres, R = 0.01 m, ±10 m/s
 /// (v_rel = 20). Glass: F_max = 10.70 kN, δ_max = 274.1 µm, t_c = 40.3 µs; limestone: 7.11 kN,
-/// 368.3 µm, 54.2 µm (validation.md §4.1, from Hertz). dt = t_c/200: sampling error < 0.01 %,
-/// tolerance 0.2 % on F and δ (covers the printed digits), t_c within one step + 0.3 %.
+/// 368.3 µm, 54.2 µs (docs/validation.md §4.1, from Hertz). dt = t_c/200: sampling error
+/// < 0.01 %, tolerance 0.2 % on F and δ (covers the printed digits), t_c within one step + 0.3 %.
 #[test]
 fn chung_ooi_1_elastic_sphere_sphere() {
     for &(e, nu, rho, f, d, t) in

@@ -7,9 +7,9 @@ const G: f64 = 9.81;
 
 /// T5: small sphere (1.4 mm) on a large one (14 mm), v = 1 m/s, e = 1: R* = 1.2727 mm,
 /// m* = 3.10e-5 kg, t_c = 172 µs, δ_max = 58.3 µm; momentum conserved to round-off; energy to the
-/// velocity-Verlet error (validation.md asks 1e-6, which dt = 5e-6 (34 steps) cannot give: the
-/// Appendix A script gives |e−1| ~ 1e-4 at this resolution, so |ΔE|/E < 5e-4 here and < 1e-6 at
-/// dt = t_c/2000). δ_max and t_c tolerances as T1.
+/// velocity-Verlet error (docs/validation.md §6 T5 asks 1e-6, which dt = 5e-6 (34 steps) cannot
+/// give: the Appendix A script gives |e−1| ~ 1e-4 at this resolution, so |ΔE|/E < 5e-4 here and
+/// < 1e-6 at dt = t_c/2000). δ_max and t_c tolerances as T1.
 #[test]
 fn ten_to_one_impact() {
     let (rs, rl): (f64, f64) = (1.4e-3, 14e-3);
@@ -112,10 +112,10 @@ fn small_sphere_squeezed_between_two_large() {
 
 /// T7: resting column of 10 spheres (R = 1.4 mm, e = 0.3) on a floor: KE → 0 (below 1e-12 J after
 /// 0.5 s, never growing after settling); overlaps (3 k m g/(4 Y* sqrt(R*)))^{2/3} with k the
-/// weights above: top pair (k = 1, R* = R/2) 0.423 µm. validation.md gives 1.96 µm "bottom", which is
-/// k = 10 with the pair R* = R/2; the floor contact of a LIGGGHTS wall has R* = R (§1.1), i.e.
-/// 1.56 µm, and the lowest pair contact (k = 9) 1.83 µm: those are asserted. Equilibrium is exact:
-/// tolerance 1e-5 relative.
+/// weights above: top pair (k = 1, R* = R/2) 0.423 µm. docs/validation.md §6 T7 gives 1.96 µm
+/// "bottom", which is k = 10 with the pair R* = R/2; the floor contact of a LIGGGHTS wall has
+/// R* = R (§1.1), i.e. 1.56 µm, and the lowest pair contact (k = 9) 1.83 µm: those are asserted.
+/// Equilibrium is exact: tolerance 1e-5 relative.
 #[test]
 fn resting_stack_settles_with_hertz_overlaps() {
     let r = 1.4e-3;

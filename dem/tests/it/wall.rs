@@ -31,8 +31,8 @@ fn stiff_wall_soft_particle() {
 }
 
 /// T8: sphere R = 1.4 mm dropped from 0.1 m on a plane, e = 1, μ = 0, dt = 5e-6: the apex after
-/// 1000 bounces is within 0.1 % of 0.1 m (validation.md §6). Measured apex heights of the centre
-/// minus R (the drop height of the lowest point).
+/// 1000 bounces is within 0.1 % of 0.1 m (docs/validation.md §6 T8). Measured apex heights of the
+/// centre minus R (the drop height of the lowest point).
 #[test]
 fn elastic_bounce_keeps_apex_height() {
     let r = 1.4e-3;
@@ -158,16 +158,16 @@ fn chung_ooi_2_elastic_sphere_rigid_plane() {
 }
 
 /// Chung & Ooi (2011) test 4: oblique impact of an Al oxide sphere (R = 2.5 mm) on an Al alloy
-/// plane, |V| = 3.9 m/s at θ from the normal, e = 0.98, μ = 0.092. Expected (validation.md §4.1,
-/// rigid-body/Coulomb): gross sliding for θ > θ_c = 32.5°: e_t = 1 − μ(1+e)/tanθ,
-/// ω' = 5/2 μ(1+e) V_n / R, tan θ'_patch = (tanθ − 3.5 μ(1+e))/e; sticking below: e_t → 5/7,
-/// ω' = 5/7 V_t / R, patch angle ≤ 0. Kratos compares with the paper's curves at 1.6–2.5 %
-/// aggregate relative error; those curves are not in this repository, so: in gross sliding (θ ≥ 40°)
-/// the Coulomb limit holds through the contact and the rigid-body values are exact, 2 % on e_t and ω'
-/// and 1° on the patch angle (measured: < 0.3 %); in the sticking regime (10–30°) the tangential
-/// compliance reverses the contact-point velocity, so e_t < 5/7 < ... and a negative rebound angle
-/// (the shape of Maw et al. 1976 and of the Kharaz data), which a code without tangential elasticity
-/// (or with a wrong lever arm) fails.
+/// plane, |V| = 3.9 m/s at θ from the normal, e = 0.98, μ = 0.092. Expected
+/// (docs/validation.md §4.1, rigid-body/Coulomb): gross sliding for θ > θ_c = 32.5°:
+/// e_t = 1 − μ(1+e)/tanθ, ω' = 5/2 μ(1+e) V_n / R, tan θ'_patch = (tanθ − 3.5 μ(1+e))/e;
+/// sticking below: e_t → 5/7, ω' = 5/7 V_t / R, patch angle ≤ 0. Kratos compares with the
+/// paper's curves at 1.6–2.5 % aggregate relative error; those curves are not in this repository,
+/// so: in gross sliding (θ ≥ 40°) the Coulomb limit holds through the contact and the rigid-body
+/// values are exact, 2 % on e_t and ω' and 1° on the patch angle (measured: < 0.3 %); in the
+/// sticking regime (10–30°) the tangential compliance reverses the contact-point velocity, so
+/// e_t < 5/7 < ... and a negative rebound angle (the shape of Maw et al. 1976 and of the Kharaz
+/// data), which a code without tangential elasticity (or with a wrong lever arm) fails.
 #[test]
 fn chung_ooi_4_oblique_impact_rebound() {
     let sp = material(3.8e11, 0.23, 4000.0);

@@ -73,3 +73,75 @@ fn wall_contact_histories_survive_rebuild_and_removal() {
     assert!(vmax < 1e-9, "slipped after the rebuild: {vmax} m/s");
     assert_eq!(w.wall_contacts().len(), 2);
 }
+
+/// A floor as user geometry that says which spheres it may touch: `reach` is how far above
+/// the floor (beyond the margin) it still says yes (0: exactly as far as it can touch; below
+/// 0: it hides contacts, a wrong geometry).
+struct TellingFloor {
+    plane: Plane,
+    reach: Option<f64>,
+}
+
+impl WallGeometry for TellingFloor {
+    fn contacts(&self, centre: DVec3, radius: f64, out: &mut Vec<WallContact>) {
+        self.plane.contacts(centre, radius, out);
+    }
+    fn may_touch(&self, centre: DVec3, radius: f64, margin: f64) -> bool {
+        self.reach.is_none_or(|reach| centre.z < radius + margin + reach)
+    }
+}
+
+/// A vibrating bed of 48 spheres on the floor, with particles added at step 2,000 and some
+/// removed at 3,000 (the flags follow additions and removals between rebuilds), 6,000 steps:
+/// the bits of every particle's state at the end.
+fn bed_on(reach: Option<f64>) -> Vec<u64> {
+    let m = material(E_STUDY, NU_STUDY, RHO);
+    let mut c = cfg(5e-6, DVec3::new(0.0, 0.0, -9.81));
+    c.skin = 0.3e-3;
+    let mut w = World::new(c, table_wall(m, m, 0.3, 0.5, 0.0));
+    let floor = TellingFloor { plane: Plane::floor(0.0), reach };
+    w.add_wall(Wall::new(WallShape::Custom(Box::new(floor)), 1).with_motion(Motion::wiggle(DVec3::Z, 3e-4, 25.0)));
+    let sphere = |id: u64, x: DVec3| ParticleInit {
+        id,
+        position: x,
+        velocity: DVec3::new(0.01 * (id % 5) as f64, 0.0, -0.05),
+        omega: DVec3::ZERO,
+        radius: 1.5e-3 + 1e-5 * (id % 7) as f64,
+        material: 0,
+    };
+    for k in 0..3 {
+        for j in 0..4 {
+            for i in 0..4 {
+                let id = 1 + i + 4 * j + 16 * k;
+                w.add_particle(sphere(
+                    id,
+                    DVec3::new(3.5e-3 * i as f64, 3.5e-3 * j as f64, 1.6e-3 + 3.4e-3 * k as f64),
+                ));
+            }
+        }
+    }
+    w.run(2000);
+    for i in 0..4 {
+        w.add_particle(sphere(100 + i, DVec3::new(3.5e-3 * i as f64, 1.75e-3, 0.015)));
+    }
+    w.run(1000);
+    w.remove_ids(&[3, 20, 101]);
+    w.run(3000);
+    let p = w.particles();
+    p.ids()
+        .iter()
+        .copied()
+        .chain(p.positions().iter().chain(p.velocities()).flat_map(|v| v.to_array().map(f64::to_bits)))
+        .collect()
+}
+
+/// `may_touch` only saves work: a floor that tells the wall pass which spheres it may touch
+/// gives the same bits as one that does not (the default, every sphere tested); one that
+/// hides its contacts (a wrong geometry) changes them, so the flags are in use.
+#[test]
+fn may_touch_skips_work_not_contacts() {
+    let tested_always = bed_on(None);
+    assert_eq!(bed_on(Some(0.0)), tested_always);
+    assert_eq!(bed_on(Some(0.01)), tested_always);
+    assert_ne!(bed_on(Some(-1e-3)), tested_always, "hiding contacts changed nothing: the flags are not used");
+}

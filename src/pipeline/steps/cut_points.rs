@@ -1,5 +1,5 @@
 //! `cut_points`: d25, d50, d75 from the partition curve, and the imperfection
-//! I = (d75 - d25) / (2 d50) (Equation 2 of the study; validation.md 5.2).
+//! I = (d75 - d25) / (2 d50) (Equation 2 of the study, docs/pilot-screen.md; docs/validation.md §5.2).
 //!
 //! Method `log_linear` (default): the classes with a partition coefficient, sorted by size,
 //! are joined by straight lines in (ln d, P); dN is where the curve crosses N/100. The curve

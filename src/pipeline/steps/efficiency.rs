@@ -1,14 +1,15 @@
 //! `efficiency`: Equation 1 and the undersize recovery, from the events in a window.
 //!
-//! Contract wording (which wins over validation.md 5.1, where the letters are swapped):
-//! E = (c - f) / (c (1 - f)), with f the mass fraction coarser than the cut in the feed and c
-//! the mass fraction coarser than the cut in the oversize (discharged) stream. "Coarser than
+//! Contract wording, with the letters of docs/validation.md §5.1 (which also gives the
+//! equivalent form in undersize fractions): E = (c - f) / (c (1 - f)), with f the mass
+//! fraction coarser than the cut in the feed and c the mass fraction coarser than the cut in
+//! the oversize (discharged) stream. "Coarser than
 //! the cut" means `size_mm >= cut_size_mm` (a particle as large as the aperture cannot pass a
 //! square opening); the comparison allows a relative 1e-9 for sizes converted from metres.
 //!
 //! The undersize recovery is counted directly: R_u = mass passed finer than the cut / mass fed
 //! finer than the cut. When no oversize passes and the window balances, E = R_u exactly
-//! (validation.md 5.1); `difference` = E - R_u measures misplaced oversize in the undersize.
+//! (docs/validation.md §5.1); `difference` = E - R_u measures misplaced oversize in the undersize.
 //!
 //! Error bars: the ratios (f, c, E, R_u and their difference) are estimated from the window's
 //! sums, and their standard errors by the delete-one-batch jackknife of those sums corrected for

@@ -20,7 +20,7 @@ use polars::prelude::*;
 use serde_json::{Map, Value};
 
 use super::inputs::RunInfo;
-use super::plan::{Kind, WindowRef};
+use super::ir::{Kind, WindowRef};
 
 /// A time window [start, end) split into equal batches for the error bars.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -216,24 +216,13 @@ pub fn batch_sum_se(values: &[f64]) -> Option<f64> {
     sd.map(|s| s * (n as f64).sqrt())
 }
 
-/// The tables a step of `kind` named `name` makes.
-pub fn table_names(name: &str, kind: &str) -> Vec<String> {
-    let extra: &[&str] = match kind {
-        "fates" | "partition" | "efficiency" => &["batches"],
-        "residence_time" => &["histogram"],
-        "passage" => &["rates"],
-        _ => &[],
-    };
-    std::iter::once(name.to_string()).chain(extra.iter().map(|e| format!("{name}_{e}"))).collect()
-}
-
 fn schema_of(fields: &[(&str, DataType)]) -> Schema {
     fields.iter().map(|(n, t)| Field::new((*n).into(), t.clone())).collect()
 }
 
 /// The schemas of a built-in step's tables (SQL steps get theirs from the query planner).
 pub fn table_schemas(name: &str, kind: &Kind) -> Vec<(String, Schema)> {
-    let names = table_names(name, kind.name());
+    let names = kind.kind().table_names(name);
     let schemas = match kind {
         Kind::SteadyState { .. } => vec![steady_state::schema()],
         Kind::Fates { .. } => vec![fates::schema(false), fates::schema(true)],

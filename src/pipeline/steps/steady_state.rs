@@ -2,8 +2,8 @@
 //! steady window.
 //!
 //! The steady window is where the screen's inflow equals its outflow for every size class
-//! (the study's definition, shared/reference/pilot-screen.md "What was measured") and the
-//! hold-up on the deck is stationary (validation.md 5.1: evaluate only after hold-up is
+//! (the study's definition, docs/pilot-screen.md "What was measured") and the
+//! hold-up on the deck is stationary (docs/validation.md §5.1: evaluate only after hold-up is
 //! stationary, over >= ~3 residence times and >= 10 vibration periods).
 //!
 //! Method `mser5_then_balance`: bins of `bin_s` from t = 0; the window ends at the end of the
@@ -47,7 +47,12 @@ use polars::prelude::*;
 use serde_json::{Value, json};
 
 use super::output_analysis::{batch_count, mser_truncation};
+
+/// The key of the steady-state step's output that warns of error bars too small to trust; the
+/// summary's `warnings` carry it too.
+pub const ERROR_BARS_WARNING: &str = "error_bars_warning";
 use super::{Ctx, StepResult, Window, is_event, mass_where};
+use crate::pipeline::ir::SteadyStateSettings as Settings;
 
 pub const METHOD: &str = "mser5_then_balance";
 
@@ -66,23 +71,6 @@ pub fn schema() -> Schema {
         ("holdup_kg", DataType::Float64),
         ("in_window", DataType::Boolean),
     ])
-}
-
-#[derive(Debug, Clone, PartialEq)]
-pub struct Settings {
-    pub bin_s: f64,
-    pub tolerance: f64,
-    pub holdup_tolerance: f64,
-    pub min_residence_times: f64,
-    pub min_vibration_periods: f64,
-    /// Counting-noise allowance in standard deviations (module docs); 0 = none.
-    pub noise_sigmas: f64,
-    /// Batches of the window for the error bars; None = from the data
-    /// ([`super::output_analysis::batch_count`]).
-    pub batches: Option<u32>,
-    /// A window the user gives (module docs); None = detected, or ending with the feed.
-    pub window_start_s: Option<f64>,
-    pub window_end_s: Option<f64>,
 }
 
 /// How well a candidate window meets each criterion. Deviations are relative to the mean
@@ -471,6 +459,30 @@ pub fn run(ctx: &Ctx, events: &str, s: &Settings) -> PolarsResult<StepResult> {
     info.insert("data_end_s".into(), json!(data_end_s));
     info.insert("feed_end_s".into(), json!(feed_end_s));
     info.insert("window_s".into(), window.map_or(Value::Null, |w| json!([w.start_s, w.end_s])));
+    // Batches much shorter than a residence time share most of their particles: their means are
+    // correlated and the batch-means error bars come out too small (on the study's strip, 1.43 s
+    // of residence, 8 batches of 0.31 s gave the recovery a third of the error a 4.5 s window's
+    // batches of 0.56 s scale to; those pass the replicate checks).
+    let residence_s = match &given {
+        Some((_, v)) => v.as_ref().map(|c| c.residence_s),
+        None => chosen.as_ref().map(|c| c.residence_s),
+    };
+    if let (Some(w), Some(res)) = (window, residence_s.filter(|r| r.is_finite() && *r > 0.0)) {
+        let batch_s = (w.end_s - w.start_s) / f64::from(w.batches.max(1));
+        info.insert("batch_s".into(), json!(batch_s));
+        if batch_s < 0.25 * res {
+            info.insert(
+                ERROR_BARS_WARNING.into(),
+                json!(format!(
+                    "the window's {} batches of {batch_s:.2} s are shorter than a quarter of the mean residence time ({res:.2} s): \
+                     they share particles, so the error bars understate the error; a window of {:.1} s or more, or fewer \
+                     batches, gives error bars to trust",
+                    w.batches,
+                    0.25 * res * f64::from(w.batches.max(1)),
+                )),
+            );
+        }
+    }
     if let Some(c) = &chosen {
         info.insert("at_window".into(), describe(c));
     }

@@ -76,7 +76,7 @@ fn fates_partition_and_equation_1_by_hand() {
     // oversize 0.1*1 + 0.2*2 + 0.3*3 + 0.6*4 + 5 + 6 = 14.8, coarse 11 -> c = 11/14.8;
     // E = (c - f) / (c (1 - f)) = (11 * 6.2 / 310.8) / (110 / 310.8) = 0.62.
     // Undersize recovery: passed fine 0.9 + 1.6 + 2.1 + 1.6 = 6.2 of fed fine 10 -> 0.62.
-    // No oversize passes, so E = R_u (validation.md 5.1).
+    // No oversize passes, so E = R_u (docs/validation.md §5.1).
     assert_close(num(&s, "cut_size_mm"), 10.5, TOL, "cut = aperture");
     assert_close(num(&s, "feed_coarse_fraction"), 11.0 / 21.0, TOL, "f");
     assert_close(num(&s, "oversize_coarse_fraction"), 11.0 / 14.8, TOL, "c");
@@ -517,4 +517,24 @@ fn batch_means_standard_errors_by_hand() {
     let fine = read_table(&out.join("fine_total.parquet"));
     assert_close(f64_col(&fine, "passed_fine_kg")[0].unwrap(), 0.028, TOL, "sql over sql");
     assert!(out.join("fine_total.csv").exists() && out.join("fine_total.json").exists());
+}
+
+/// A window whose batches are shorter than a quarter of the mean residence time warns that
+/// its error bars understate the error (summary.json's `warnings`; the step's `batch_s`); the
+/// detected window of the same run, several residence times long, does not.
+#[test]
+fn batches_much_shorter_than_the_residence_time_warn() {
+    let screen = Screen::study_like();
+    let (_, long) = metrics_on(&screen, "batches_long", &[]);
+    assert_eq!(long["warnings"], serde_json::json!([]), "{}", long["warnings"]);
+    let residence = num(&long["steady_state"]["at_window"], "mean_residence_s");
+    let batch = num(&long["steady_state"], "batch_s");
+    assert!(batch >= 0.25 * residence, "the detected window's batches ({batch} s) against {residence} s");
+    let (_, short) = metrics_on(&screen, "batches_short", &[("window_start_s", "8"), ("window_end_s", "8.8")]);
+    let batches = num(&short["steady_state"], "batches");
+    assert!((num(&short["steady_state"], "batch_s") - 0.8 / batches).abs() < TOL);
+    let residence = num(&short["steady_state"]["at_window"], "mean_residence_s");
+    assert!(0.8 / batches < 0.25 * residence, "the case: {} s batches against {residence} s", 0.8 / batches);
+    let warning = short["warnings"][0].as_str().unwrap_or_else(|| panic!("no warning: {}", short["warnings"]));
+    assert!(warning.contains(&format!("batches of {:.2} s are shorter than a quarter", 0.8 / batches)), "{warning}");
 }

@@ -6,7 +6,7 @@
 //! A w; for particles from a file, twice the fastest particle (two approaching each other) plus
 //! the fastest wall plus the free-fall speed over the height of the packing; at least 1 m/s.
 //! The shortest contact is that of the smallest sphere with its own kind or with a wall
-//! (t_c scales with R, validation.md 3.1).
+//! (t_c scales with R, docs/validation.md §3.1).
 //!
 //! The estimated particle-steps of a screen assume every fed particle rides the whole deck at
 //! a nominal transport speed of 0.3 m/s: an upper bound, since fines pass much earlier.
@@ -153,7 +153,7 @@ pub fn report(scene: &Scene) -> Report {
                 .iter()
                 .flat_map(|k| k.spheres_m.iter().map(|s| s[3]))
                 .fold(if class.clumps.is_empty() { class.radius_m } else { f64::INFINITY }, f64::min);
-            // LIGGGHTS and dem put the clump's mass in m* (validation.md 2.3)
+            // LIGGGHTS and dem put the clump's mass in m* (docs/validation.md §2.3)
             let body_mass = class.clumps.iter().map(|k| k.mass_kg).reduce(f64::min);
             kinds.push(ParticleKind { material: feed.material, radius_m: contact_radius, mass_kg: body_mass });
             classes.push(ClassReport {
@@ -197,6 +197,9 @@ pub fn report(scene: &Scene) -> Report {
     let stable_dt_s = (stab.max_dt_fraction_of_rayleigh * smallest_rayleigh_time_s)
         .min(shortest_contact.duration_s / stab.min_steps_per_contact);
 
+    let stroke = |d: &crate::deck::Deck| {
+        scene.vibration.as_ref().map_or(glam::DVec3::ZERO, |v| d.stroke_m(v.direction_world.into(), v.amplitude_m))
+    };
     let deck = scene.deck.as_ref().map(|d| DeckReport {
         length_m: d.length_m(),
         width_m: d.width_m(),
@@ -211,8 +214,8 @@ pub fn report(scene: &Scene) -> Report {
             .map(|p| p.opening_along_m.min(p.opening_across_m) + 2.0 * p.bottom_widening_m(d.thickness_m))
             .fold(f64::INFINITY, f64::min)
             * 1e3,
-        stroke_along_mm: crate::sim::screen::deck_reach(d, scene.vibration.as_ref()).stroke_m.x * 1e3,
-        stroke_normal_mm: crate::sim::screen::deck_reach(d, scene.vibration.as_ref()).stroke_m.z * 1e3,
+        stroke_along_mm: stroke(d).x * 1e3,
+        stroke_normal_mm: stroke(d).z * 1e3,
         open_area_percent: d.open_area_fraction() * 100.0,
         strip: scene.fidelity.strip,
     });
