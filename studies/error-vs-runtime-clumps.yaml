@@ -11,6 +11,9 @@ description: particle shape, open-area 7 x 7 at 25 t/h with clumps
 scene: ../scenes/open-area-7x7-clumps.yaml
 set: [time.duration_s=6.0, outputs.checkpoint.interval_s=0.25]
 pipeline: ../pipelines/metrics.yaml
+# each finished run's result (manifest and summary, a few kB), kept in git: the report is
+# written again and the runs continued on another machine without the finished runs
+record: records/error-vs-runtime-clumps
 knobs:
   shape:
     doc: clump templates cut to their N largest spheres (the bundled templates have 6 to 8)

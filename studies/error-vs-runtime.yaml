@@ -12,6 +12,9 @@ description: error against run time, open-area 7 x 7 at 25 t/h
 scene: ../scenes/open-area-7x7.yaml
 set: [time.duration_s=8.0, outputs.checkpoint.interval_s=0.25, fidelity.strip_pitches=5]
 pipeline: ../pipelines/metrics.yaml
+# each finished run's result (manifest and summary, a few kB), kept in git: the report is
+# written again and the runs continued on another machine without the finished runs
+record: records/error-vs-runtime
 knobs:
   time_step:
     doc: the time step as a fraction of the smallest Rayleigh time (the study's 5e-6 s is 8.6 % of 57.9 us)
@@ -45,11 +48,15 @@ knobs:
       strip_5: []
       strip_3: [fidelity.strip_pitches=3]
   window:
-    doc: the strip's run analysed as if it had stopped at 4 s and 6 s, and with the window starting at 3 s and 4 s (analysis-only levels, nothing to run)
+    doc: the strip's run analysed as if it had stopped at 4 s and 6 s (window detected, or given from 3.5 s), and with the window starting at 3 s and 4 s (analysis-only levels, nothing to run)
     reference: full
     levels:
       full: []
       until_4s: {until_s: 4.0, pipeline_set: [window_end_s=4.0]}
       until_6s: {until_s: 6.0, pipeline_set: [window_end_s=6.0]}
+      # the detector needs the warm-up (3.5 s here) to end in the run's first half: shorter runs
+      # analysed over a window the user gives, from the full run's start
+      until_5s_from_3.5s: {until_s: 5.0, pipeline_set: [window_start_s=3.5, window_end_s=5.0]}
+      until_6s_from_3.5s: {until_s: 6.0, pipeline_set: [window_start_s=3.5, window_end_s=6.0]}
       start_3s: {pipeline_set: [window_start_s=3.0]}
       start_4s: {pipeline_set: [window_start_s=4.0]}

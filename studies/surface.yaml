@@ -11,6 +11,9 @@
 # checkpoint every 0.5 s); results in docs/study.md.
 description: the pilot screen's surface variants (Table 2), spheres, 12 s on strips
 pipeline: ../pipelines/metrics.yaml
+# each finished run's result (manifest and summary, a few kB), kept in git: the report is
+# written again and the runs continued on another machine without the finished runs
+record: records/surface
 set: [time.duration_s=12.0, outputs.checkpoint.interval_s=0.5]
 variants:
   length-60cm: {scene: ../scenes/length-60cm.yaml, set: [fidelity.strip_pitches=5]}
@@ -38,7 +41,7 @@ series:
   open_area:
     variable: open area (%)
     points: {open-area-5x5: 11.11, open-area-6x6: 16.00, open-area-7x7: 21.78}
-# The study's qualitative findings that compare variants (pilot-screen.md, last section). Those
+# The study's qualitative findings that compare variants (docs/pilot-screen.md, Qualitative findings). Those
 # that compare size classes within one variant (residence rising with size, near-mesh oversize
 # riding longest) are read from each run's residence figure instead.
 findings:
