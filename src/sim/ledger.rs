@@ -95,6 +95,20 @@ impl DeckReach {
             | (d.z > DOMAIN_HEIGHT_M)
     }
 
+    /// Whether [`DeckReach::may_change`] can be true, for any plate position and any reach, of a
+    /// centre now at `d` (mean frame) that moves by at most `margin_m` before it is asked again.
+    #[inline]
+    pub fn may_change_within(&self, d: DVec3, margin_m: f64) -> bool {
+        let (l, w, s, m) = (self.length_m, self.width_m, self.stroke_m, margin_m);
+        // the plate's top face is at most s.z above its mean: a centre that stays above that is
+        // above the plate however it moves (the tests below the plate are weaker still)
+        (d.z - m < s.z)
+            | (d.x + m > l + s.x)
+            | (d.x - m < -s.x)
+            | (!self.periodic_across & ((d.y - m < -s.y) | (d.y + m > w + s.y)))
+            | (d.z + m > DOMAIN_HEIGHT_M)
+    }
+
     /// The fate of a particle at deck-frame centre `d` (mean frame), `p` the same centre relative
     /// to the plate where it is now, reach `r`, `through` as recorded before this step.
     pub fn judge(&self, d: DVec3, p: DVec3, r: f64, through: &mut bool) -> Verdict {
@@ -148,6 +162,11 @@ impl Ledger {
             reach,
             smallest_reach_m: f64::INFINITY,
         }
+    }
+
+    /// Where the plate can be, for a scene whose fates are judged.
+    pub fn reach(&self) -> Option<DeckReach> {
+        self.reach
     }
 
     pub fn record(&self, id: u64) -> Option<&Record> {
@@ -526,6 +545,60 @@ mod tests {
         assert!(skipped > 10_000, "{skipped}");
         let resting = DVec3::new(0.3, 0.1, 1.4e-3);
         assert!(!k.may_change(resting, resting, 1.4e-3));
+    }
+
+    /// `may_change_within` never hides a later `may_change`: from centres on both sides of
+    /// every bound (in twentieths of the margin, and well inside), every move by up to the
+    /// margin (the axes and diagonals, at full and half length), every plate position across
+    /// the stroke and a reach of zero (the weakest test); and it leaves out a large sphere
+    /// resting on the plate, which the screen then skips until the next build.
+    #[test]
+    fn the_candidate_test_never_hides_a_later_change() {
+        let margin = 0.7e-3;
+        let mut skipped = 0;
+        for k in [reach(0.006), DeckReach { periodic_across: true, ..reach(0.010) }] {
+            let moves: Vec<DVec3> = (-1..=1)
+                .flat_map(|x| {
+                    (-1..=1).flat_map(move |y| (-1..=1).map(move |z| DVec3::new(x as f64, y as f64, z as f64)))
+                })
+                .filter(|u| *u != DVec3::ZERO)
+                .flat_map(|u| [u.normalize() * margin, u.normalize() * (0.5 * margin)])
+                .collect();
+            let s = k.stroke_m;
+            let near = |bounds: &[f64], inside: f64| -> Vec<f64> {
+                let mut v: Vec<f64> =
+                    bounds.iter().flat_map(|b| (-40..=40).map(move |o| b + margin * f64::from(o) / 20.0)).collect();
+                v.push(inside);
+                v
+            };
+            let xs = near(&[-s.x, k.length_m + s.x], 0.3);
+            let ys = near(&[-s.y, k.width_m + s.y], 0.1);
+            let zs = near(&[s.z, -k.thickness_m - s.z, DOMAIN_HEIGHT_M], 0.02);
+            for &x in &xs {
+                for &y in &ys {
+                    for &z in &zs {
+                        let d = DVec3::new(x, y, z);
+                        if k.may_change_within(d, margin) {
+                            continue;
+                        }
+                        skipped += 1;
+                        for &dx in &moves {
+                            for shift in [-1.0, -0.5, 0.0, 0.5, 1.0] {
+                                let later = d + dx;
+                                let p = later - s * shift;
+                                assert!(!k.may_change(later, p, 0.0), "d {d:?} moved {dx:?} plate {shift}");
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        assert!(skipped > 100_000, "{skipped}");
+        let k = reach(0.010);
+        // a 15.7 mm sphere resting on the plate is left out; a 2.8 mm one is listed (its centre
+        // is within the stroke of the mean top face)
+        assert!(!k.may_change_within(DVec3::new(0.3, 0.1, 7.85e-3), margin));
+        assert!(k.may_change_within(DVec3::new(0.3, 0.1, 1.4e-3), margin));
     }
 
     #[test]

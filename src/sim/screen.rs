@@ -128,6 +128,10 @@ pub struct Screen {
     class_sizes_mm: Vec<f64>,
     /// Across a strip with periodic sides: its width, the period in y.
     period_y_m: Option<f64>,
+    /// Indices of the spheres whose judgement may change before the next neighbour build, and
+    /// the build they were listed at (`u64::MAX`: none; every particle is judged).
+    fate_candidates: Vec<u32>,
+    candidates_build: u64,
 }
 
 /// Where the plate of `deck` can be under `vibration`, for the ledger's judgement.
@@ -178,6 +182,8 @@ impl Screen {
             clumps: classes.iter().map(|c| c.clumps.clone()).collect(),
             class_sizes_mm: classes.iter().map(|c| c.size_m * 1e3).collect(),
             period_y_m: deck.periodic_across.then(|| deck.width_m()),
+            fate_candidates: Vec::new(),
+            candidates_build: u64::MAX,
         }
     }
 
@@ -280,9 +286,10 @@ impl Screen {
         if self.pending_remove.is_empty() && self.pending_add.is_empty() {
             return;
         }
-        // the feed box's index names particles by their index, and misses the ones joining
-        // now: it is rebuilt before the next particle is created
+        // the feed box's index and the fate candidates name particles by their index, and miss
+        // the ones joining now: both are made again
         self.membership_builds = u64::MAX;
+        self.candidates_build = u64::MAX;
         if !self.pending_remove.is_empty() {
             world.remove_ids(&self.pending_remove);
             for id in self.pending_remove.drain(..) {
@@ -368,17 +375,56 @@ impl Screen {
         }
         // the plate where it is now, in the deck's mean frame
         let plate_now = self.frame.to_deck(world.walls()[self.deck_wall].displacement());
-        for (id, x, v) in particles_of(world) {
-            let d = self.frame.to_deck(x);
-            match ledger.judge(id, t, d, d - plate_now, || self.frame.to_deck(v)) {
-                Ok(Some(event)) => {
-                    events.push(event);
-                    self.pending_remove.push(id);
-                }
-                Ok(None) => {}
-                Err(why) => {
-                    self.escaped.get_or_insert(why);
-                }
+        // Until the next neighbour build every sphere stays within half the skin of where that
+        // build saw it, so within a skin of where it is now: one whose judgement cannot change
+        // within a skin cannot change before the next build or batch of changes, and the steps
+        // in between judge only the others (a bed's spheres resting on the plate or flying
+        // above it are nearly all of them). Bodies move by their centres: judged every step.
+        let builds = world.neighbor_builds();
+        if world.bodies().is_empty() && self.candidates_build == builds {
+            let candidates = std::mem::take(&mut self.fate_candidates);
+            for &i in &candidates {
+                let i = i as usize;
+                self.judge(ledger, t, ids[i], positions[i], velocities[i], plate_now, events);
+            }
+            self.fate_candidates = candidates;
+            return;
+        }
+        let spheres_only = world.bodies().is_empty();
+        let reach = ledger.reach().filter(|_| spheres_only);
+        let margin_m = world.config().skin * (1.0 + 1e-9) + 1e-9;
+        self.fate_candidates.clear();
+        for (i, (id, x, v)) in particles_of(world).enumerate() {
+            if reach.is_some_and(|k| k.may_change_within(self.frame.to_deck(x), margin_m)) {
+                self.fate_candidates.push(i as u32);
+            }
+            self.judge(ledger, t, id, x, v, plate_now, events);
+        }
+        self.candidates_build = if spheres_only { builds } else { u64::MAX };
+    }
+
+    /// Judges one particle (world centre `x`, velocity `v`) against the plate where it is now.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn judge(
+        &mut self,
+        ledger: &mut Ledger,
+        t: f64,
+        id: u64,
+        x: DVec3,
+        v: DVec3,
+        plate_now: DVec3,
+        events: &mut Vec<Event>,
+    ) {
+        let d = self.frame.to_deck(x);
+        match ledger.judge(id, t, d, d - plate_now, || self.frame.to_deck(v)) {
+            Ok(Some(event)) => {
+                events.push(event);
+                self.pending_remove.push(id);
+            }
+            Ok(None) => {}
+            Err(why) => {
+                self.escaped.get_or_insert(why);
             }
         }
     }
