@@ -255,8 +255,14 @@ fn markdown(study: &Study, df: &DataFrame, verdicts: &[Verdict]) -> String {
                 None => md.push_str(" |"),
             }
         }
-        let hours: f64 = rows.iter().filter_map(|&i| cpu.as_ref()?.get(i)).sum::<f64>() / 3600.0;
-        let _ = writeln!(md, " {hours:.2} |");
+        // a variant none of whose runs has a CPU time yet gets a blank, not -0.00 (an empty
+        // f64 sum is -0)
+        let cpu_s: Vec<f64> = rows.iter().filter_map(|&i| cpu.as_ref()?.get(i)).collect();
+        if cpu_s.is_empty() {
+            md.push_str(" |\n");
+        } else {
+            let _ = writeln!(md, " {:.2} |", cpu_s.iter().sum::<f64>() / 3600.0);
+        }
     }
     if !verdicts.is_empty() {
         let _ = writeln!(
