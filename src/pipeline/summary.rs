@@ -61,6 +61,11 @@ pub fn build(ctx: &Ctx, spec: &PlannedSummary, header: Map<String, Value>) -> Po
                 scalars.push((key, x, se));
             }
         }
+        // a window given as numbers: the one the metrics are over (the contract's key is there
+        // with or without a steady-state step)
+        if spec.steady_state.is_none() {
+            s.insert("steady_window_s".into(), r.window.map_or(Value::Null, |w| json!([w.start_s, w.end_s])));
+        }
         let len = window_len.or_else(|| r.window.map(|w| w.length_s()));
         if let Some(len) = len {
             s.insert("undersize_mass_rate_kg_s".into(), num(v("undersize_mass_kg")?.map(|m| m / len)));

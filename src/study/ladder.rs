@@ -397,6 +397,12 @@ fn cost_until(dir: &Path, t: f64, m: &mut crate::output::manifest::Manifest) -> 
     Ok(())
 }
 
+/// The steady window a run's summary was analysed over, s.
+fn window_of(r: &RunResult) -> Option<(f64, f64)> {
+    let w = r.summary.as_ref()?.get("steady_window_s")?;
+    Some((w.get(0)?.as_f64()?, w.get(1)?.as_f64()?))
+}
+
 /// The report table: one row per point.
 pub fn report_frame(ladder: &Ladder, results: &[RunResult]) -> PolarsResult<DataFrame> {
     // a metric: a scalar of summary.json, or a field of one size class of its `classes`
@@ -468,12 +474,22 @@ pub fn report_frame(ladder: &Ladder, results: &[RunResult]) -> PolarsResult<Data
             }
             let at = reference_of(&p.knob)?;
             let (se, se_ref) = (metric(r, m).1?, metric(&results[at], m).1?);
-            // the same run analysed twice (a window inside the reference's): the two estimates
-            // are correlated, Cov = Var(reference), so Var(difference) = se^2 - se_ref^2
-            Some(if ladder.points[at].run == p.run {
-                (se * se - se_ref * se_ref).max(0.0).sqrt()
-            } else {
-                se.hypot(se_ref)
+            if ladder.points[at].run != p.run {
+                return Some(se.hypot(se_ref));
+            }
+            // The same run analysed over two windows: the estimates share the overlap's events.
+            // As means of a stationary stream over windows of lengths L and L_ref overlapping by
+            // O, Var = s2 / L each and Cov = s2 O / (L L_ref), with s2 = se_ref^2 L_ref from the
+            // reference (the longer, steadier error bar): no difference of two noisy error bars,
+            // which can come out the wrong way round and give 0.
+            Some(match (window_of(r), window_of(&results[at])) {
+                (Some((a, b)), Some((a_ref, b_ref))) if b > a && b_ref > a_ref => {
+                    let (l, l_ref) = (b - a, b_ref - a_ref);
+                    let overlap = (b.min(b_ref) - a.max(a_ref)).max(0.0);
+                    let s2 = se_ref * se_ref * l_ref;
+                    (s2 * (1.0 / l + 1.0 / l_ref - 2.0 * overlap / (l * l_ref))).max(0.0).sqrt()
+                }
+                _ => (se * se - se_ref * se_ref).abs().sqrt(),
             })
         }));
     }
@@ -608,5 +624,48 @@ mod tests {
         assert!(df.column("class2_mean_residence_pass_s").unwrap().f64().unwrap().get(1).is_none());
         let status: Vec<_> = df.column("status").unwrap().str().unwrap().iter().collect();
         assert_eq!(status, vec![Some("complete"), Some("complete"), Some("unstable")]);
+    }
+
+    /// The reference's run analysed again over [3, 8] s and [4, 8] s against its [3.5, 8] s, d50
+    /// 6.0 +- 0.06 mm: s2 = 0.06^2 x 4.5; [3, 8] (L 5, overlap 4.5) differs with
+    /// se = sqrt(s2 (1/5 + 1/4.5 - 2 x 4.5 / 22.5)) = 0.06 sqrt(0.1), [4, 8] (L 4, overlap 4) with
+    /// 0.06 sqrt(4.5 (1/4 + 1/4.5 - 2 / 4.5)) = 0.06 sqrt(0.125), whatever their own error bars
+    /// say (here smaller than the reference's, which the difference of variances made 0).
+    #[test]
+    fn a_run_analysed_over_two_windows_differs_by_the_unshared_events() {
+        let spec = RunSpec {
+            dir: "a".into(),
+            scene: "s.yaml".into(),
+            sets: Vec::new(),
+            pipeline: "p.yaml".into(),
+            pipeline_sets: Vec::new(),
+            record: None,
+        };
+        let analysis = |level: &str| Analysis {
+            dir: format!("knob=window/level={level}/metrics").into(),
+            pipeline_sets: Vec::new(),
+            until_s: None,
+            record: None,
+        };
+        let point = |level: &str, reference: bool| Point {
+            knob: "window".into(),
+            level: level.into(),
+            reference,
+            run: 0,
+            analysis: (!reference).then(|| analysis(level)),
+        };
+        let ladder = Ladder {
+            runs: vec![spec],
+            points: vec![point("full", true), point("start_3s", false), point("start_4s", false)],
+        };
+        let summary = |w: [f64; 2], se: f64| {
+            result("complete", Some(serde_json::json!({"steady_window_s": w, "d50_mm": 6.0, "d50_mm_se": se})))
+        };
+        let results = vec![summary([3.5, 8.0], 0.06), summary([3.0, 8.0], 0.05), summary([4.0, 8.0], 0.055)];
+        let df = report_frame(&ladder, &results).unwrap();
+        let se: Vec<f64> = df.column("d50_mm_diff_se").unwrap().f64().unwrap().iter().map(Option::unwrap).collect();
+        assert_eq!(se[0], 0.0);
+        assert!((se[1] - 0.06 * 0.1f64.sqrt()).abs() < 1e-12, "{}", se[1]);
+        assert!((se[2] - 0.06 * 0.125f64.sqrt()).abs() < 1e-12, "{}", se[2]);
     }
 }

@@ -82,8 +82,9 @@ fn the_ladder_reports_error_against_run_time() {
         assert!((num(8) - (p(&summary) - p(&reference))).abs() < 1e-15, "{knob}: class 6");
     }
     // Analysis-only levels: the reference run analysed again, into their own directories; the
-    // run stopped at 0.7 s costs what the diagnostics say it had cost at 0.7 s, and a window
-    // inside the reference's differs from it with se sqrt(se^2 - se_ref^2) (nested estimates).
+    // run stopped at 0.7 s costs what the diagnostics say it had cost at 0.7 s, and another
+    // window of the same run differs from the reference's by the events they do not share: with
+    // s2 = se_ref^2 L_ref, se^2 = s2 (1/L + 1/L_ref - 2 overlap / (L L_ref)).
     let read = |p: &std::path::Path| -> serde_json::Value {
         serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
     };
@@ -114,9 +115,15 @@ fn the_ladder_reports_error_against_run_time() {
         assert_eq!(num(6), cpu, "{level}: CPU time");
         assert!((num(2) - simulated).abs() < 1e-9, "{level}: simulated time {}", num(2));
         assert_eq!(num(3), summary["undersize_recovery"].as_f64().unwrap(), "{level}: its own analysis");
-        let se_of = |s: &serde_json::Value| s["undersize_recovery_se"].as_f64().unwrap();
-        let (se, se_ref) = (se_of(&summary), se_of(&reference));
-        assert!((num(4) - (se * se - se_ref * se_ref).max(0.0).sqrt()).abs() < 1e-15, "{level}: nested diff se");
+        let se_ref = reference["undersize_recovery_se"].as_f64().unwrap();
+        let window = |s: &serde_json::Value| {
+            (s["steady_window_s"][0].as_f64().unwrap(), s["steady_window_s"][1].as_f64().unwrap())
+        };
+        let ((a, b), (a_ref, b_ref)) = (window(&summary), window(&reference));
+        let (l, l_ref, overlap) = (b - a, b_ref - a_ref, (b.min(b_ref) - a.max(a_ref)).max(0.0));
+        let by_hand = (se_ref * se_ref * l_ref * (1.0 / l + 1.0 / l_ref - 2.0 * overlap / (l * l_ref))).sqrt();
+        assert!((num(4) - by_hand).abs() < 1e-12, "{level}: diff se {} against {by_hand}", num(4));
+        assert!(num(4) > 0.0, "{level}: the two windows do not hold the same events");
         let full = reference_manifest["particle_steps"].as_f64().unwrap();
         assert!(num(5) <= full * (1.0 + 1e-12) && num(5) > 0.0, "{level}: particle-steps {} of {full}", num(5));
     }
