@@ -25,7 +25,7 @@
 //!             member_start, member (u32), offset, arm (vectors), each with its count
 //! walls       per wall: shape kind and built-in geometry (must match), motion, material,
 //!             displacement, velocity
-//! neighbours  valid, builds, blocks, x_build, perm, inv, block_of, pair columns (a, b, shift;
+//! neighbours  valid, builds, blocks, x_build, half_skin, perm, inv, block_of, pair columns (a, b, shift;
 //!             r_eff, m_eff, coeff; shear; roll; has_hist), group_start, carried histories
 //! wall hist   per chunk of particles: its contact states, sorted (wall, particle, feature)
 //! ```
@@ -50,7 +50,7 @@ use crate::world::World;
 /// First bytes of every snapshot.
 pub const SNAPSHOT_MAGIC: [u8; 8] = *b"DEMSNAP\0";
 /// Format version written, and the only one read.
-pub const SNAPSHOT_VERSION: u32 = 2;
+pub const SNAPSHOT_VERSION: u32 = 3;
 
 /// Why a snapshot could not be restored (the world is then unchanged).
 #[derive(Clone, Debug, PartialEq)]
@@ -180,6 +180,7 @@ impl World {
         w.f64(nb.blocks.lo);
         w.f64(nb.blocks.width);
         w.column(&nb.x_build, |w, &v| w.vec3(v));
+        w.column(&nb.half_skin, |w, &v| w.f64(v));
         w.column(&nb.perm, |w, &v| w.u32(v));
         w.column(&nb.inv, |w, &v| w.u32(v));
         w.column(&nb.block_of, |w, &v| w.u16(v));
@@ -240,6 +241,10 @@ impl World {
             wall.velocity = sw.velocity;
         }
         self.nb = s.nb;
+        // the reach is the radius and the own half skin, as the build made it
+        let skin = self.cfg.skin;
+        let (radius, h) = (&self.particles.radius, &self.nb.half_skin);
+        self.nb.reach = radius.iter().zip(h).map(|(&r, &h)| crate::neighbor::rebuild::reach_of(r, h, skin)).collect();
         self.scratch = s.scratch;
         self.wall_near.clear();
         Ok(())
@@ -386,6 +391,7 @@ impl Saved {
         nb.builds = r.u64()?;
         nb.blocks = Blocks { n: r.len()?, periodic: r.bool()?, lo: r.f64()?, width: r.f64()? };
         nb.x_build = r.column(24, Reader::vec3)?;
+        nb.half_skin = r.column(8, Reader::f64)?;
         nb.perm = r.column(4, Reader::u32)?;
         nb.inv = r.column(4, Reader::u32)?;
         nb.block_of = r.column(2, Reader::u16)?;
@@ -510,12 +516,16 @@ impl Saved {
 
     fn check_list(&self, n: usize, n_coeffs: usize) -> std::result::Result<(), String> {
         let (nb, list) = (&self.nb, &self.nb.list);
-        if nb.x_build.len() != n || nb.block_of.len() != n {
+        if nb.x_build.len() != n || nb.block_of.len() != n || nb.half_skin.len() != n {
             return Err(format!(
-                "{} build positions and {} blocks for {n} particles",
+                "{} build positions, {} half skins and {} blocks for {n} particles",
                 nb.x_build.len(),
+                nb.half_skin.len(),
                 nb.block_of.len()
             ));
+        }
+        if let Some(h) = nb.half_skin.iter().find(|h| !(h.is_finite() && **h > 0.0)) {
+            return Err(format!("a half skin of {h} m"));
         }
         if !(1..=MAX_BLOCKS).contains(&nb.blocks.n) {
             return Err(format!("{} blocks", nb.blocks.n));

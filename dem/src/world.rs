@@ -5,7 +5,9 @@
 //! 1. half kick + drift of the spheres (here, parallel over particle chunks), then of the
 //!    rigid bodies, which place their sub-spheres ([`crate::integrate::rigid_pass`]); the
 //!    largest displacement since the last neighbour build;
-//! 2. the neighbour rebuild if a particle moved more than skin/2 or the particles changed
+//! 2. the neighbour rebuild if a particle moved more than its own half skin (skin/2, or more for
+//!    a sphere that was fast at the last build, see [`crate::neighbor::rebuild`]) or the
+//!    particles changed
 //!    ([`crate::neighbor::rebuild`]; particles added or removed between steps keep the list:
 //!    `World::list_added`, `PairList::drop_removed`);
 //! 3. the force evaluation: the pair pass ([`crate::contact::pair_pass`]) in a fixed sequence
@@ -102,7 +104,7 @@ pub struct StageTimes {
     /// Rigid bodies: sub-sphere forces summed per body, its kick and its spheres placed.
     pub bodies: f64,
     /// Neighbour rebuilds forced by a change of the particles (added, removed, moved), not by
-    /// a displacement beyond half the skin.
+    /// a displacement beyond a particle's own half skin.
     pub forced_rebuilds: u64,
 }
 
@@ -302,6 +304,7 @@ impl World {
             skin: self.cfg.skin,
             sort_particles: self.cfg.sort_particles,
             n_materials: self.materials.len(),
+            dt: self.cfg.dt,
         }
     }
 
@@ -328,9 +331,9 @@ impl World {
 
     /// Which custom walls may touch particle `i` before the next neighbour build (bit w for wall
     /// w; walls from 64 on are always tested): from its position at the last build, which it
-    /// stays within half the skin of until then, with room for rounding.
+    /// stays within its own half skin of until then, with room for rounding.
     fn walls_near(&self, i: usize) -> u64 {
-        let margin = 0.5 * self.cfg.skin * (1.0 + 1e-9) + 1e-9;
+        let margin = self.nb.half_skin[i] * (1.0 + 1e-9) + 1e-9;
         let (x, r) = (self.nb.x_build[i], self.particles.radius[i]);
         self.walls
             .iter()
@@ -402,10 +405,10 @@ impl World {
         let t0 = Instant::now();
         let max_d2 = self.initial_integrate();
         self.step += 1;
-        let half_skin = 0.5 * self.cfg.skin;
         let t1 = Instant::now();
         self.times.integrate += (t1 - t0).as_secs_f64();
-        if !self.nb.valid || max_d2 > half_skin * half_skin {
+        // max_d2: the largest squared displacement in units of each particle's own half skin
+        if !self.nb.valid || max_d2 > 1.0 {
             self.times.forced_rebuilds += u64::from(!self.nb.valid);
             self.rebuild();
             self.times.rebuild += t1.elapsed().as_secs_f64();
@@ -434,6 +437,7 @@ impl World {
         let p = &mut self.particles;
         let (inv_mass, inv_inertia) = (&p.inv_mass, &p.inv_inertia);
         let x_build = &self.nb.x_build;
+        let half_skin = &self.nb.half_skin;
         // with bodies, the displacement is measured after the body pass has placed the sub-spheres
         let valid = self.nb.valid && x_build.len() == p.position.len() && self.bodies.is_empty();
         let drift_chunk = |c: usize,
@@ -445,7 +449,7 @@ impl World {
                            sc: &mut ChunkScratch| {
             let s = c * PCHUNK;
             let e = s + pos.len();
-            let xb = if valid { Some(&x_build[s..e]) } else { None };
+            let xb = if valid { Some((&x_build[s..e], &half_skin[s..e])) } else { None };
             sc.max_d2 =
                 velocity_verlet::initial_integrate(dt, pos, vel, om, f, t, &inv_mass[s..e], &inv_inertia[s..e], xb);
             // forces are used up: zero them here (in parallel) for the next evaluation
@@ -487,7 +491,8 @@ impl World {
             return 0.0;
         }
         // an exact maximum: the same on any thread count
-        let d2 = |(x, y): (&DVec3, &DVec3)| (*x - *y).length_squared();
+        let h2 = 0.25 * self.cfg.skin * self.cfg.skin;
+        let d2 = |(x, y): (&DVec3, &DVec3)| (*x - *y).length_squared() / h2;
         if rayon::current_num_threads() > 1 && x.len() >= PAR_MIN_PARTICLES {
             x.par_iter().zip(xb).map(d2).reduce(|| 0.0, f64::max)
         } else {

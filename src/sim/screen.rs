@@ -375,9 +375,10 @@ impl Screen {
         }
         // the plate where it is now, in the deck's mean frame
         let plate_now = self.frame.to_deck(world.walls()[self.deck_wall].displacement());
-        // Until the next neighbour build every sphere stays within half the skin of where that
-        // build saw it, so within a skin of where it is now: one whose judgement cannot change
-        // within a skin cannot change before the next build or batch of changes, and the steps
+        // Until the next neighbour build every sphere stays within its own half skin (at most the
+        // skin) of where that build saw it, so within two skins of where it is now: one whose
+        // judgement cannot change within two skins cannot change before the next build or batch
+        // of changes, and the steps
         // in between judge only the others (a bed's spheres resting on the plate or flying
         // above it are nearly all of them). Bodies move by their centres: judged every step.
         let builds = world.neighbor_builds();
@@ -392,7 +393,7 @@ impl Screen {
         }
         let spheres_only = world.bodies().is_empty();
         let reach = ledger.reach().filter(|_| spheres_only);
-        let margin_m = world.config().skin * (1.0 + 1e-9) + 1e-9;
+        let margin_m = 2.0 * world.config().skin * (1.0 + 1e-9) + 1e-9;
         self.fate_candidates.clear();
         for (i, (id, x, v)) in particles_of(world).enumerate() {
             if reach.is_some_and(|k| k.may_change_within(self.frame.to_deck(x), margin_m)) {
@@ -512,9 +513,11 @@ impl Screen {
     }
 }
 
-/// How far a sphere can move between two indexings of the feed-box cells (a neighbour rebuild
-/// or a batch of changes: under the skin, at most 1 mm), with room to spare.
-const INDEX_MOVE_M: f64 = 2e-3;
+/// How far a sphere can move between two indexings of the feed-box cells (at each neighbour
+/// rebuild and batch of changes: within one build a sphere stays within its own half skin, at
+/// most the skin, of where the build saw it, so it moves at most two skins, 2 mm), with room to
+/// spare.
+const INDEX_MOVE_M: f64 = 3e-3;
 
 fn cell_of(p: DVec3, cell_m: f64) -> [i64; 3] {
     let c = (p / cell_m).floor();

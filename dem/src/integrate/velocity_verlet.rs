@@ -17,7 +17,8 @@
 use glam::DVec3;
 
 /// First half kick and drift of a range of particles. Returns the largest squared
-/// displacement since `x_build` (the positions at the last neighbour build; 0 without).
+/// displacement since `x_build` (the positions at the last neighbour build) in units of each
+/// particle's own half skin squared (a rebuild is due above 1; 0 without `x_build`).
 #[inline]
 #[allow(clippy::too_many_arguments)]
 pub fn initial_integrate(
@@ -29,7 +30,7 @@ pub fn initial_integrate(
     torque: &mut [DVec3],
     inv_mass: &[f64],
     inv_inertia: &[f64],
-    x_build: Option<&[DVec3]>,
+    x_build: Option<(&[DVec3], &[f64])>,
 ) -> f64 {
     let half = 0.5 * dt;
     let mut max_d2 = 0.0f64;
@@ -39,9 +40,9 @@ pub fn initial_integrate(
         pos[i] += v * dt;
         omega[i] += torque[i] * (half * inv_inertia[i]);
     }
-    if let Some(xb) = x_build {
+    if let Some((xb, h)) = x_build {
         for i in 0..pos.len() {
-            max_d2 = max_d2.max((pos[i] - xb[i]).length_squared());
+            max_d2 = max_d2.max((pos[i] - xb[i]).length_squared() / (h[i] * h[i]));
         }
     }
     max_d2

@@ -79,6 +79,9 @@ pub struct BuildInput<'a> {
     pub pos: &'a [DVec3],
     /// Radii.
     pub radius: &'a [f64],
+    /// Radius plus the sphere's own half skin minus half the skin: the list's cut is
+    /// reach_a + reach_b + skin.
+    pub reach: &'a [f64],
     /// Inverse masses.
     pub inv_mass: &'a [f64],
     /// Ids.
@@ -97,7 +100,7 @@ pub struct BuildInput<'a> {
 const BUILD_CHUNK: usize = 1024;
 
 impl PairList {
-    /// Build the pairs within `R_a + R_b + skin`.
+    /// Build the pairs within `reach_a + reach_b + skin` (`BuildInput::reach`).
     /// Pairs are grouped by [`Blocks::group`] (stable: generation order within a group).
     ///
     /// Without bodies, every particle searches `grid` (binned over the particles). With
@@ -148,10 +151,10 @@ impl PairList {
             let end = ((ci + 1) * BUILD_CHUNK).min(n);
             for p in ci * BUILD_CHUNK..end {
                 let xp = inp.pos[p];
-                let rp = inp.radius[p];
+                let rp = inp.reach[p];
                 grid.for_candidates(p, xp, rp, skin, |q, code| {
                     let d = xp - inp.pos[q] + shifts[code as usize];
-                    let cut = rp + inp.radius[q] + skin;
+                    let cut = rp + inp.reach[q] + skin;
                     if d.length_squared() < cut * cut {
                         out.push(Self::pair(inp, p, q, code));
                     }
@@ -240,9 +243,10 @@ impl PairList {
 
     /// Appends to the far group (the last group, run by one thread after the others) the pairs
     /// of particles `new`, just added at the end, with every earlier particle within
-    /// `R_p + R_q + skin` of the positions in `inp.pos`: the build positions, the new particles'
-    /// own being where they were added. So the list stays complete until the next rebuild by
-    /// the usual argument (no particle moves more than skin/2 from its build position). A
+    /// `reach_p + reach_q + skin` of the positions in `inp.pos`: the build positions, the new
+    /// particles' own being where they were added (with half the skin as their own). So the
+    /// list stays complete until the next rebuild by the usual argument (no particle moves
+    /// more than its own half skin from its build position). A
     /// brute-force search (a few particles at a time, between rebuilds). Spheres of one body
     /// (`body`, [`NO_BODY`] for a free sphere) are never paired.
     pub fn add_to_far_group(
@@ -259,14 +263,14 @@ impl PairList {
             .flat_map(|sy| span(per.x.is_some()).map(move |sx| ((sx + 1) + 3 * (sy + 1)) as u8))
             .collect();
         for p in new {
-            let (xp, rp) = (inp.pos[p], inp.radius[p]);
+            let (xp, rp) = (inp.pos[p], inp.reach[p]);
             for q in 0..p {
                 if body[p] != NO_BODY && body[p] == body[q] {
                     continue;
                 }
                 for &code in &codes {
                     let d = xp - inp.pos[q] + shifts[code as usize];
-                    let cut = rp + inp.radius[q] + skin;
+                    let cut = rp + inp.reach[q] + skin;
                     if d.length_squared() < cut * cut {
                         let (pair, c) = Self::pair(inp, p, q, code);
                         self.pairs.push(pair);

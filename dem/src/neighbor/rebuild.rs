@@ -25,6 +25,17 @@ pub(crate) struct BuildSettings {
     pub(crate) skin: f64,
     pub(crate) sort_particles: bool,
     pub(crate) n_materials: usize,
+    pub(crate) dt: f64,
+}
+
+/// Steps a sphere's own half skin is sized for at its speed at the build.
+const SKIN_STEPS: f64 = 60.0;
+
+/// What the grid and the list's cut take as a particle's radius: its radius plus what its own
+/// half skin `h` adds to half the skin (exactly the radius for `h` = skin / 2).
+#[inline]
+pub(crate) fn reach_of(radius: f64, h: f64, skin: f64) -> f64 {
+    radius + (h - 0.5 * skin)
 }
 
 /// The neighbour state of a world: the list and what it was built from.
@@ -35,6 +46,10 @@ pub(crate) struct Neighbors {
     pub(crate) units: Units,
     pub(crate) list: PairList,
     pub(crate) x_build: Vec<DVec3>,
+    /// Each particle's own half skin, m: it may move that far from `x_build` before a rebuild.
+    pub(crate) half_skin: Vec<f64>,
+    /// radius + half skin - skin / 2: what the grid and the list's cut use as its radius.
+    pub(crate) reach: Vec<f64>,
     pub(crate) perm: Vec<u32>,
     pub(crate) inv: Vec<u32>,
     perm2: Vec<u32>,
@@ -84,6 +99,27 @@ impl Neighbors {
         };
         nb.blocks = Blocks::plan(&particles.position, 2.0 * r_typ + skin, &per);
         let has_bodies = !bodies.is_empty();
+        // A sphere's own half skin from its speed: at least half the skin, at most the skin.
+        // The few fast spheres (thrown, falling) list a little farther instead of making every
+        // sphere rebuild every few dozen steps. Bodies keep half the skin. Across a periodic
+        // axis of length L a pair's reach stays under L / 2 (one image of it within reach),
+        // which the world's box promises for half skins of skin / 2 (L >= 2 (2 R_max + skin)).
+        nb.half_skin.clear();
+        let h0 = 0.5 * skin;
+        if has_bodies {
+            nb.half_skin.resize(n, h0);
+        } else {
+            let r_max = particles.radius.iter().fold(0.0f64, |m, &r| m.max(r));
+            let h_max = [per.x, per.y]
+                .into_iter()
+                .flatten()
+                .fold(skin, |h, (lo, hi)| h.min(0.25 * (hi - lo) - r_max - 1e-9 * (hi - lo)))
+                .max(h0);
+            let fast = |v: &DVec3| (v.length() * s.dt * SKIN_STEPS).clamp(h0, h_max);
+            nb.half_skin.extend(particles.velocity.iter().map(fast));
+        }
+        nb.reach.clear();
+        nb.reach.extend(particles.radius.iter().zip(&nb.half_skin).map(|(&r, &h)| reach_of(r, h, skin)));
         if has_bodies {
             let (p, b) = (&particles, &bodies);
             let from = BodyUnits {
@@ -97,7 +133,7 @@ impl Neighbors {
             };
             nb.units.gather(&from, skin, &per);
         } else {
-            nb.grid.bin(&particles.position, &particles.radius, skin, &per, &mut nb.perm);
+            nb.grid.bin(&particles.position, &nb.reach, skin, &per, &mut nb.perm);
         }
         nb.block_of.clear();
         nb.block_of.extend(particles.position.iter().map(|&x| nb.blocks.block_of(x)));
@@ -134,6 +170,10 @@ impl Neighbors {
                 particles.permute(&nb.perm2);
                 let bo: Vec<u16> = nb.perm2.iter().map(|&o| nb.block_of[o as usize]).collect();
                 nb.block_of = bo;
+                let h: Vec<f64> = nb.perm2.iter().map(|&o| nb.half_skin[o as usize]).collect();
+                nb.half_skin = h;
+                let reach: Vec<f64> = nb.perm2.iter().map(|&o| nb.reach[o as usize]).collect();
+                nb.reach = reach;
                 for c in &mut nb.carried {
                     c.a = nb.inv[c.a as usize];
                     c.b = nb.inv[c.b as usize];
@@ -185,6 +225,7 @@ impl Neighbors {
         let inp = BuildInput {
             pos: &p.position,
             radius: &p.radius,
+            reach: &nb.reach,
             inv_mass: &p.inv_mass,
             id: &p.id,
             material: &p.material,
@@ -223,13 +264,16 @@ impl Neighbors {
             return;
         }
         let p = particles;
-        for &x in &p.position[first..] {
+        for (&x, &r) in p.position[first..].iter().zip(&p.radius[first..]) {
             nb.x_build.push(x);
             nb.block_of.push(nb.blocks.block_of(x));
+            nb.half_skin.push(0.5 * s.skin);
+            nb.reach.push(reach_of(r, 0.5 * s.skin, s.skin));
         }
         let inp = BuildInput {
             pos: &nb.x_build,
             radius: &p.radius,
+            reach: &nb.reach,
             inv_mass: &p.inv_mass,
             id: &p.id,
             material: &p.material,

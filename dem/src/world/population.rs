@@ -141,6 +141,8 @@ impl World {
             // the list stays valid without the removed particles' pairs
             self.nb.list.drop_removed(&map);
             retain(&mut self.nb.x_build, keep);
+            retain(&mut self.nb.half_skin, keep);
+            retain(&mut self.nb.reach, keep);
             retain(&mut self.nb.block_of, keep);
         }
         if self.nb.valid && self.wall_near.len() == keep.len() {

@@ -440,3 +440,55 @@ fn particles_added_and_removed_between_rebuilds_keep_every_contact() {
         );
     }
 }
+
+/// Each sphere's own half skin, sized by its speed at the build, never lets a contact go
+/// unlisted between rebuilds: a loose gas of 216 spheres (0.7 and 2.5 mm) without gravity in a
+/// periodic box, most at 0.05 m/s and two in five at 3 m/s, stepped 800 steps of 5 us (some
+/// 2,700 touching pair-steps); at every step every pair closer than r_i + r_j (minimum image,
+/// brute force) is in the list. And the fast ones set the rebuilds less than a skin shared by
+/// all would: a shared half skin of 0.25 mm is crossed at 3 m/s in 17 steps (47 rebuilds in
+/// 800 steps); with their own (up to the 0.5 mm skin) in 33, less where collisions speed up
+/// the slow ones (27 rebuilds).
+#[test]
+fn own_skins_never_miss_a_contact_between_rebuilds() {
+    let mut rng = Rng(7);
+    let (lx, ly) = (0.03, 0.03);
+    let mut c = cfg(5e-6, DVec3::ZERO);
+    c.periodic = Periodicity { x: Some((0.0, lx)), y: Some((0.0, ly)) };
+    c.skin = 0.5e-3;
+    let mut w = World::new(c, table1(material(E_STUDY, NU_STUDY, RHO), 0.3, 0.5, 0.0));
+    let mut ps = Vec::new();
+    // on a lattice of 5 mm (no overlap at the start), jittered by up to 0.5 mm
+    for id in 0..216u64 {
+        let (i, j, k) = (id % 6, (id / 6) % 6, id / 36);
+        let r = if id % 5 == 0 { 2.5e-3 } else { 0.7e-3 };
+        let jitter = DVec3::new(rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5) * 1e-3;
+        let x = DVec3::new(0.0025 + 0.005 * i as f64, 0.0025 + 0.005 * j as f64, 0.003 + 0.005 * k as f64) + jitter;
+        let dir = DVec3::new(rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5).normalize();
+        let speed = if id % 5 == 3 || id % 5 == 1 { 3.0 } else { 0.05 };
+        let mut p = ParticleInit::at_rest(id + 1, x, r, 0);
+        p.velocity = dir * speed;
+        ps.push(p);
+    }
+    w.add_particles(&ps);
+    let per = w.config().periodic;
+    let mut touching_seen = 0;
+    for _ in 0..800 {
+        w.step();
+        let p = w.particles();
+        let listed: std::collections::HashSet<(u64, u64)> = w.listed_pair_ids().into_iter().collect();
+        for i in 0..p.len() {
+            for j in i + 1..p.len() {
+                let d = per.min_image(p.positions()[i] - p.positions()[j]);
+                if d.length() < p.radii()[i] + p.radii()[j] {
+                    let (a, b) = (p.ids()[i].min(p.ids()[j]), p.ids()[i].max(p.ids()[j]));
+                    assert!(listed.contains(&(a, b)), "step {}: touching pair {a}, {b} not listed", w.step_count());
+                    touching_seen += 1;
+                }
+            }
+        }
+    }
+    assert!(touching_seen > 100, "too few contacts to test: {touching_seen}");
+    let builds = w.neighbor_builds();
+    assert!(builds <= 35, "{builds} builds in 800 steps");
+}
