@@ -314,7 +314,10 @@ pub fn report(file: &Path, out: &Path) -> Result<PathBuf, Error> {
 /// shared run known only from its record is simulated again when this level has no record
 /// (with `options`; without, the level is `not_analysed`).
 fn analyse(spec: &RunSpec, run: &RunResult, a: &Analysis, options: Option<&RunOptions>) -> Result<RunResult, Error> {
-    if run.status != "complete" {
+    // a run the ladder's pipeline found no window in (`no_result`) is still a whole run: a
+    // level that gives its own window analyses it
+    let simulated = |r: &RunResult| r.status == "complete" || r.status == "no_result";
+    if !simulated(run) {
         return Ok(run.clone());
     }
     let stamp = super::record::PipelineStamp::of(&spec.pipeline, &a.pipeline_sets)?;
@@ -332,7 +335,7 @@ fn analyse(spec: &RunSpec, run: &RunResult, a: &Analysis, options: Option<&RunOp
             return Ok(RunResult { status: "not_analysed".into(), error: Some(why), manifest: None, summary: None });
         };
         run = super::execute(&RunSpec { record: None, ..spec.clone() }, options)?;
-        if run.status != "complete" {
+        if !simulated(&run) {
             return Ok(run);
         }
     }
