@@ -184,3 +184,39 @@ fn a_bad_ladder_is_refused_before_anything_runs() {
         assert!(!dir.join("out").exists(), "nothing ran");
     }
 }
+
+/// A run the ladder's pipeline finds no steady window in is still a whole run: its row says
+/// why (`no_result`), and a level that gives the window analyses that same run (nothing is
+/// simulated for it) with the numbers of its own summary.
+#[test]
+fn a_level_with_its_own_window_analyses_a_run_without_one() {
+    let work = scratch("ladder-no-window-file");
+    let text = format!(
+        "description: the smoke scene for 1 s, too short for the warm-up detector\n\
+         scene: {repo}/scenes/smoke.yaml\n\
+         set: [time.duration_s=1.0, fidelity.strip_pitches=3]\n\
+         pipeline: {repo}/pipelines/metrics.yaml\n\
+         knobs:\n  window:\n    doc: the run's own window (none), and one given\n    reference: detected\n    levels:\n      \
+         detected: []\n      given: {{pipeline_set: [window_start_s=0.4, window_end_s=1.0]}}\n",
+        repo = repo().display()
+    );
+    let ladder = work.join("no-window.yaml");
+    std::fs::write(&ladder, text).unwrap();
+    let out = scratch("ladder-no-window");
+    let run = screenflow(&["ladder", ladder.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    assert_eq!(run.status.code(), Some(0), "{}", stderr(&run));
+    let rows = duckdb_rows(&out, "SELECT level, status, efficiency FROM 'RUN/report.parquet' ORDER BY level");
+    assert_eq!(rows.len(), 2, "{rows:?}");
+    assert!(rows[0].starts_with("detected no_result"), "{rows:?}");
+    let cause = duckdb_rows(&out, "SELECT cause FROM 'RUN/report.parquet' WHERE level = 'detected'");
+    assert!(cause[0].contains("no steady window"), "{cause:?}");
+    let given = out.join("knob=window/level=given");
+    assert!(!given.join("manifest.json").exists(), "the given window's level ran a simulation of its own");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(given.join("metrics/summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["steady_window_s"], serde_json::json!([0.4, 1.0]));
+    let e = summary["efficiency"].as_f64().expect("an efficiency over the given window");
+    let v: Vec<&str> = rows[1].split_whitespace().collect();
+    assert_eq!(v[..2], ["given", "complete"], "{rows:?}");
+    assert_eq!(v[2].parse::<f64>().unwrap(), e, "the report's efficiency is the level's own");
+}
