@@ -155,6 +155,22 @@ fn decide(z: f64) -> &'static str {
     }
 }
 
+/// A trend's z: the difference between the series' ends on the claimed side over its standard
+/// error; when an end has no result (a metric undefined there), between the outermost points
+/// that have one, if at least two do (`true`: judged over part of the series).
+fn trend_z(values: &[Option<(f64, f64)>], trend: Trend) -> Option<(f64, bool)> {
+    let known: Vec<(f64, f64)> = values.iter().flatten().copied().collect();
+    let (&(first, se0), &(last, se1)) = (known.first()?, known.last()?);
+    if known.len() < 2 {
+        return None;
+    }
+    let sign = if trend == Trend::Increasing { 1.0 } else { -1.0 };
+    let se = se0.hypot(se1);
+    let z = sign * (last - first) / se;
+    let partial = values.first().is_some_and(Option::is_none) || values.last().is_some_and(Option::is_none);
+    (se > 0.0 && z.is_finite()).then_some((z, partial))
+}
+
 /// Evaluates one finding on the collected table.
 pub fn verdict(study: &Study, df: &DataFrame, name: &str, f: &FindingSpec) -> Verdict {
     let mut v = Verdict {
@@ -181,13 +197,11 @@ pub fn verdict(study: &Study, df: &DataFrame, name: &str, f: &FindingSpec) -> Ve
                 .map(|((k, x), m)| format!("{} = {x}: {}", s.variable, show(k, *m)))
                 .collect::<Vec<_>>()
                 .join("; ");
-            if let (Some(Some((first, se0))), Some(Some((last, se1)))) = (values.first(), values.last()) {
-                let sign = if *trend == Trend::Increasing { 1.0 } else { -1.0 };
-                let se = se0.hypot(*se1);
-                let z = if se > 0.0 { sign * (last - first) / se } else { f64::NAN };
-                if z.is_finite() {
-                    v.z = Some(z);
-                    v.verdict = decide(z).into();
+            if let Some((z, partial)) = trend_z(&values, *trend) {
+                v.z = Some(z);
+                v.verdict = decide(z).into();
+                if partial {
+                    v.detail.push_str(" (judged between the outermost points with a result)");
                 }
             }
         }
@@ -348,4 +362,25 @@ pub fn partition_curve(df: &DataFrame, variant: &str) -> Vec<(f64, f64, f64)> {
             Some((size, p, se))
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The series' ends by hand: 0.40 +- 0.03 to 0.50 +- 0.04 is z = 0.10 / 0.05 = 2 on an
+    /// increasing claim, -2 on a decreasing one; an end without a result moves the judgement to
+    /// the outermost points with one and says so; one point with a result judges nothing.
+    #[test]
+    fn a_trend_is_judged_between_the_outermost_points_with_a_result() {
+        let (a, b, c) = (Some((0.40, 0.03)), Some((0.45, 0.01)), Some((0.50, 0.04)));
+        let (z, partial) = trend_z(&[a, b, c], Trend::Increasing).unwrap();
+        assert!((z - 2.0).abs() < 1e-12 && !partial, "{z}");
+        let (z, _) = trend_z(&[a, b, c], Trend::Decreasing).unwrap();
+        assert!((z + 2.0).abs() < 1e-12, "{z}");
+        let (z, partial) = trend_z(&[None, b, c], Trend::Increasing).unwrap();
+        assert!((z - 0.05 / 0.01f64.hypot(0.04)).abs() < 1e-12 && partial, "{z}");
+        assert!(trend_z(&[None, b, None], Trend::Increasing).is_none());
+        assert!(trend_z(&[None, None, None], Trend::Increasing).is_none());
+    }
 }
