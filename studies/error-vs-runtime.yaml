@@ -37,6 +37,8 @@ knobs:
     levels:
       study: []
       sheet: [deck.thickness_mm=0]
+      # the sheet's hold-up still changes at half of the 8 s: its run over the reference's window
+      sheet_from_3.5s: {set: [deck.thickness_mm=0], pipeline_set: [window_start_s=3.5, window_end_s=8.0]}
       plate_3mm: [deck.thickness_mm=3]
       taper_5deg: [deck.apertures.taper_deg=5]
   width:
