@@ -40,6 +40,8 @@ knobs:
       # the sheet's hold-up still changes at half of the 8 s: its run over the reference's window
       sheet_from_3.5s: {set: [deck.thickness_mm=0], pipeline_set: [window_start_s=3.5, window_end_s=8.0]}
       plate_3mm: [deck.thickness_mm=3]
+      # no steady window within 8 s either: the same run over the reference's window
+      plate_3mm_from_3.5s: {set: [deck.thickness_mm=3], pipeline_set: [window_start_s=3.5, window_end_s=8.0]}
       taper_5deg: [deck.apertures.taper_deg=5]
   width:
     doc: a strip of k aperture pitches across (21.4 mm each) with periodic sides, fed in proportion, instead of the 300 mm deck with its side walls (14 pitches)

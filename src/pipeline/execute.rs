@@ -34,6 +34,7 @@ pub fn execute(plan: &Plan) -> Result<Summary, Error> {
         results: HashMap::new(),
         owners: HashMap::new(),
         events_frame: Default::default(),
+        window_sums: Default::default(),
     };
     let mut written: Vec<PathBuf> = Vec::new();
 

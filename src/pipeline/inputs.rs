@@ -35,11 +35,7 @@ pub struct TableSource {
 impl TableSource {
     /// A lazy scan of every part; dictionary strings (read as Categorical) are cast to String.
     pub fn scan(&self) -> PolarsResult<LazyFrame> {
-        let paths: Vec<PlRefPath> = self.parts.iter().map(|p| PlRefPath::from(p.to_string_lossy().as_ref())).collect();
-        // a run's tables have no partition columns, also when the run sits under a hive-style
-        // path (`knob=.../level=...` of a ladder or study): polars would add them from the path
-        let args = ScanArgsParquet { hive_options: HiveOptions::new_disabled(), ..Default::default() };
-        let lf = LazyFrame::scan_parquet_files(paths.into_iter().collect(), args)?;
+        let lf = self.scan_stored()?;
         let casts: Vec<Expr> = self
             .schema
             .iter()
@@ -47,6 +43,16 @@ impl TableSource {
             .map(|(name, _)| col(name.clone()).cast(DataType::String))
             .collect();
         Ok(if casts.is_empty() { lf } else { lf.with_columns(casts) })
+    }
+
+    /// A lazy scan of every part with the columns' types as stored (dictionary strings as
+    /// Categorical).
+    pub fn scan_stored(&self) -> PolarsResult<LazyFrame> {
+        let paths: Vec<PlRefPath> = self.parts.iter().map(|p| PlRefPath::from(p.to_string_lossy().as_ref())).collect();
+        // a run's tables have no partition columns, also when the run sits under a hive-style
+        // path (`knob=.../level=...` of a ladder or study): polars would add them from the path
+        let args = ScanArgsParquet { hive_options: HiveOptions::new_disabled(), ..Default::default() };
+        LazyFrame::scan_parquet_files(paths.into_iter().collect(), args)
     }
 
     /// The schema as the steps see it (categoricals as strings).

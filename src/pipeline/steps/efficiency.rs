@@ -144,7 +144,7 @@ fn undersize_recovery(s: &Sums) -> Option<f64> {
 }
 
 pub fn run(ctx: &Ctx, events: &str, w: Window, cut_size_mm: f64, cut_source: &str) -> PolarsResult<StepResult> {
-    let ev = super::fates::window_events(ctx, events, &w)?;
+    let ev = super::fates::window_sums(ctx, events, &w)?;
     let total = ev.clone().select(aggregations(cut_size_mm)).with_columns(ratios()).collect()?;
     let per_batch = ev.group_by([col("batch")]).agg(aggregations(cut_size_mm)).with_columns(ratios());
     let batches = w

@@ -9,7 +9,7 @@
 use polars::prelude::*;
 use serde_json::json;
 
-use super::{Ctx, StepResult, Window, count_where, is_event, mass_where};
+use super::{Ctx, StepResult, Window, is_event, mass_where};
 
 const KINDS: [(&str, &str); 4] = [("feed", "fed"), ("pass", "passed"), ("discharge", "discharged"), ("lost", "lost")];
 
@@ -41,12 +41,13 @@ pub fn schema(batches: bool) -> Schema {
     super::schema_of(&fields)
 }
 
+/// Over [`window_sums`]' rows.
 fn aggregations() -> Vec<Expr> {
     KINDS
         .iter()
         .flat_map(|(event, word)| {
             [
-                count_where(is_event(event)).alias(format!("{word}_count")),
+                col("count").filter(is_event(event)).sum().cast(DataType::UInt64).alias(format!("{word}_count")),
                 mass_where(is_event(event)).alias(format!("{word}_mass_kg")),
             ]
         })
@@ -71,8 +72,32 @@ pub fn window_events(ctx: &Ctx, events: &str, w: &Window) -> PolarsResult<LazyFr
     Ok(ctx.events(events)?.filter(w.contains()).with_column(w.batch()))
 }
 
+/// The window's events summed per batch, size class, size and kind: `count` and `mass_kg` (a
+/// few hundred rows however long the run). The fates and Equation 1 are sums over these, which
+/// is one pass over the events instead of one per sum; the masses are summed in another order
+/// than event by event, which moves their last digits.
+pub fn window_sums(ctx: &Ctx, events: &str, w: &Window) -> PolarsResult<LazyFrame> {
+    let key = (events.to_string(), [w.start_s.to_bits(), w.end_s.to_bits()], w.batches);
+    let cached =
+        ctx.window_sums.borrow().iter().find(|(e, s, b, _)| (e, s, b) == (&key.0, &key.1, &key.2)).map(|c| c.3.clone());
+    let df = match cached {
+        Some(df) => df,
+        None => {
+            let df = window_events(ctx, events, w)?
+                .group_by([col("batch"), col("size_class"), col("size_mm"), col("event")])
+                .agg([len().cast(DataType::UInt64).alias("count"), col("mass_kg").sum()])
+                // in a fixed order, so that the sums over these rows are the same every time
+                .sort(["batch", "size_class", "size_mm", "event"], Default::default())
+                .collect()?;
+            ctx.window_sums.borrow_mut().push((key.0, key.1, key.2, df.clone()));
+            df
+        }
+    };
+    Ok(df.lazy())
+}
+
 pub fn run(ctx: &Ctx, events: &str, w: Window) -> PolarsResult<StepResult> {
-    let ev = window_events(ctx, events, &w)?;
+    let ev = window_sums(ctx, events, &w)?;
     let per_class = ev.clone().group_by([col("size_class")]).agg(aggregations());
     let table = zeros_and_change(ctx.classes.clone().lazy().left_join(per_class, col("size_class"), col("size_class")))
         .with_columns([lit(w.start_s).alias("window_start_s"), lit(w.end_s).alias("window_end_s")])

@@ -85,26 +85,21 @@ pub struct Ctx<'a> {
     pub results: HashMap<String, StepResult>,
     /// Which step made each table.
     pub owners: HashMap<String, String>,
-    /// The events input, read at its first use: every step that takes it reads this frame
-    /// instead of the files again (decoding the parts, above all the `event` dictionary to
-    /// strings, was most of a pipeline's time on a large run).
+    /// The events input's columns that the steps use ([`Ctx::events`]), read at the first use:
+    /// every step reads this frame instead of the files again, and `event` stays as stored (a
+    /// dictionary: Categorical), compared with the kinds' names without making a string per row
+    /// (decoding the parts and the `event` strings were most of a pipeline's time on a large run).
     pub events_frame: std::cell::OnceCell<DataFrame>,
+    /// [`fates::window_sums`] of each (events table, window) asked for: the fates and
+    /// Equation 1 of one window sum the same few hundred rows.
+    pub window_sums: std::cell::RefCell<Vec<(String, [u64; 2], u32, DataFrame)>>,
 }
 
 impl Ctx<'_> {
     /// A table by name: an input (scanned lazily) or an earlier step's table.
     pub fn table(&self, name: &str) -> PolarsResult<LazyFrame> {
         match name {
-            "events" => {
-                let df = match self.events_frame.get() {
-                    Some(df) => df,
-                    None => {
-                        let df = self.run.events.scan()?.collect()?;
-                        self.events_frame.get_or_init(|| df)
-                    }
-                };
-                Ok(df.clone().lazy())
-            }
+            "events" => self.run.events.scan(),
             "states" => {
                 self.run.states.as_ref().ok_or_else(|| polars_err!(ComputeError: "the run has no states table"))?.scan()
             }
@@ -123,15 +118,29 @@ impl Ctx<'_> {
     }
 
     /// The events columns the steps use, from the events input or an events-like table.
+    /// `event` is a String or a Categorical column: compare it with [`is_event`] only.
     pub fn events(&self, name: &str) -> PolarsResult<LazyFrame> {
-        Ok(self.table(name)?.select([
-            col("time_s").cast(DataType::Float64),
-            col("event").cast(DataType::String),
-            col("particle_id"),
-            col("size_class").cast(DataType::UInt16),
-            col("size_mm").cast(DataType::Float64),
-            col("mass_kg").cast(DataType::Float64),
-        ]))
+        let select = |lf: LazyFrame, event: Expr| {
+            lf.select([
+                col("time_s").cast(DataType::Float64),
+                event,
+                col("particle_id"),
+                col("size_class").cast(DataType::UInt16),
+                col("size_mm").cast(DataType::Float64),
+                col("mass_kg").cast(DataType::Float64),
+            ])
+        };
+        if name != "events" {
+            return Ok(select(self.table(name)?, col("event").cast(DataType::String)));
+        }
+        let df = match self.events_frame.get() {
+            Some(df) => df,
+            None => {
+                let df = select(self.run.events.scan_stored()?, col("event")).collect()?;
+                self.events_frame.get_or_init(|| df)
+            }
+        };
+        Ok(df.clone().lazy())
     }
 
     pub fn window(&self, w: &WindowRef) -> PolarsResult<Window> {
@@ -163,14 +172,27 @@ pub fn is_event(kind: &str) -> Expr {
     col("event").eq(lit(kind))
 }
 
+/// The kinds of events the balances count: fed, then the three ways out.
+pub const BALANCE_KINDS: [&str; 4] = ["feed", "pass", "discharge", "lost"];
+
+/// Each row's event as its index in [`BALANCE_KINDS`] (4 for any other event): a small integer
+/// to pack into a group-by key.
+pub fn balance_kind_index() -> Expr {
+    let k = BALANCE_KINDS;
+    when(is_event(k[0]))
+        .then(lit(0u64))
+        .when(is_event(k[1]))
+        .then(lit(1u64))
+        .when(is_event(k[2]))
+        .then(lit(2u64))
+        .when(is_event(k[3]))
+        .then(lit(3u64))
+        .otherwise(lit(k.len() as u64))
+}
+
 /// Mass of the rows matching `mask`, summed (0 when none).
 pub fn mass_where(mask: Expr) -> Expr {
     col("mass_kg").filter(mask).sum()
-}
-
-/// Rows matching `mask`, counted (u64).
-pub fn count_where(mask: Expr) -> Expr {
-    mask.cast(DataType::UInt64).sum()
 }
 
 /// Null where a value is not finite (a ratio over nothing).

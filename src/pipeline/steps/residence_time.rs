@@ -59,7 +59,7 @@ pub fn run(ctx: &Ctx, events: &str, w: Window, bin_s: f64) -> PolarsResult<StepR
         ev.filter(w.contains().and(is_event("pass").or(is_event("discharge")))).with_column(w.batch()).select([
             col("particle_id"),
             col("size_class"),
-            col("event").alias("stream"),
+            col("event").cast(DataType::String).alias("stream"),
             col("time_s").alias("exit_s"),
             col("batch"),
         ]);

@@ -51,7 +51,7 @@ use super::output_analysis::{batch_count, mser_truncation};
 /// The key of the steady-state step's output that warns of error bars too small to trust; the
 /// summary's `warnings` carry it too.
 pub const ERROR_BARS_WARNING: &str = "error_bars_warning";
-use super::{Ctx, StepResult, Window, is_event, mass_where};
+use super::{Ctx, StepResult, Window, is_event};
 use crate::pipeline::ir::SteadyStateSettings as Settings;
 
 pub const METHOD: &str = "mser5_then_balance";
@@ -113,6 +113,10 @@ fn ratio(a: f64, b: f64) -> f64 {
     }
 }
 
+const KINDS: [&str; 4] = super::BALANCE_KINDS;
+/// The bin (and fifth) index of events after the last bin; also the largest index.
+const OUTSIDE: u64 = (1 << 20) - 1;
+
 pub fn run(ctx: &Ctx, events: &str, s: &Settings) -> PolarsResult<StepResult> {
     let ev = ctx.events(events)?;
     let ends = ev
@@ -145,90 +149,77 @@ pub fn run(ctx: &Ctx, events: &str, s: &Settings) -> PolarsResult<StepResult> {
     let class_index: std::collections::HashMap<u16, usize> =
         classes.iter().enumerate().map(|(i, (c, _))| (*c, i)).collect();
 
-    // The mass-weighted particle mass q_c = sum m^2 / sum m of each class's feed.
-    let q_frame = ev
-        .clone()
-        .filter(is_event("feed"))
-        .group_by([col("size_class")])
-        .agg([(col("mass_kg") * col("mass_kg")).sum().alias("m2"), col("mass_kg").sum().alias("m")])
-        .collect()?;
-    let mut q = vec![0.0f64; n_classes];
-    {
-        let cls = q_frame.column("size_class")?.u16()?;
-        let (m2, m) = (super::f64_values(&q_frame, "m2")?, super::f64_values(&q_frame, "m")?);
-        for row in 0..q_frame.height() {
-            if let (Some(c), Some(m2), Some(m)) = (cls.get(row), m2[row], m[row])
-                && let Some(&ci) = class_index.get(&c)
-                && m > 0.0
-            {
-                q[ci] = m2 / m;
-            }
-        }
-    }
-
-    // Mass per (bin, class, kind), aggregated by polars.
-    let binned = ev
-        .filter(col("time_s").lt(lit(n_bins as f64 * s.bin_s)).and(col("time_s").gt_eq(lit(0.0))))
-        .with_column((col("time_s") / lit(s.bin_s)).floor().cast(DataType::UInt32).alias("bin"))
-        .group_by([col("bin"), col("size_class")])
-        .agg([
-            mass_where(is_event("feed")).alias("feed"),
-            mass_where(is_event("pass")).alias("pass"),
-            mass_where(is_event("discharge")).alias("discharge"),
-            mass_where(is_event("lost")).alias("lost"),
-        ])
-        .collect()?;
-    // Dense [bin][class][kind] masses (a loop over aggregates, not events).
-    let mut mass = vec![[0.0f64; 4]; n_bins * n_classes];
-    {
-        let bins = binned.column("bin")?.u32()?;
-        let cls = binned.column("size_class")?.u16()?;
-        let cols: Vec<Vec<Option<f64>>> = ["feed", "pass", "discharge", "lost"]
-            .iter()
-            .map(|k| super::f64_values(&binned, k))
-            .collect::<PolarsResult<_>>()?;
-        #[allow(clippy::needless_range_loop)]
-        for row in 0..binned.height() {
-            let (Some(b), Some(c)) = (bins.get(row), cls.get(row)) else { continue };
-            let Some(&ci) = class_index.get(&c) else { continue };
-            let b = b as usize;
-            if b >= n_bins {
-                continue;
-            }
-            for k in 0..4 {
-                mass[b * n_classes + ci][k] += cols[k][row].unwrap_or(0.0);
-            }
-        }
-    }
-    // The hold-up observed five times a bin (mass and number on the deck at the end of each
-    // fifth), averaged per bin: the series of MSER-5.
     let fifths = 5 * n_bins;
     let fifth_s = s.bin_s / 5.0;
-    let signed = when(is_event("feed")).then(lit(1.0)).otherwise(
-        when(is_event("pass").or(is_event("discharge")).or(is_event("lost"))).then(lit(-1.0)).otherwise(lit(0.0)),
-    );
-    let by_fifth = ctx
-        .events(events)?
-        .filter(col("time_s").lt(lit(n_bins as f64 * s.bin_s)).and(col("time_s").gt_eq(lit(0.0))))
-        .with_column(
-            ((col("time_s") / lit(fifth_s)).floor().cast(DataType::UInt32))
-                .clip_max(lit((fifths.max(1) - 1) as u32))
-                .alias("fifth"),
-        )
-        .group_by([col("fifth")])
-        .agg([(signed.clone() * col("mass_kg")).sum().alias("mass"), signed.sum().alias("count")])
+    if fifths >= OUTSIDE as usize {
+        return Err(PolarsError::ComputeError(
+            format!("bin_s = {} s makes {n_bins} bins of the data: too many (at most {})", s.bin_s, OUTSIDE / 5).into(),
+        ));
+    }
+    // One pass over the events: mass, mass squared and count per fifth of a bin, bin, class and
+    // kind, packed in one integer key (fifth and bin each computed from the time; OUTSIDE for
+    // events after the last bin).
+    let in_bins = col("time_s").lt(lit(n_bins as f64 * s.bin_s)).and(col("time_s").gt_eq(lit(0.0)));
+    let index_of = |width_s: f64, last: usize| {
+        when(in_bins.clone())
+            .then(((col("time_s") / lit(width_s)).floor().cast(DataType::UInt64)).clip_max(lit(last as u64)))
+            .otherwise(lit(OUTSIDE))
+    };
+    let kind = super::balance_kind_index();
+    let key = (index_of(fifth_s, fifths.max(1) - 1) * lit(1u64 << 40))
+        + (index_of(s.bin_s, n_bins.max(1) - 1) * lit(1u64 << 20))
+        + (col("size_class").cast(DataType::UInt64) * lit(8u64))
+        + kind;
+    let sums = ev
+        .select([key.alias("key"), col("mass_kg")])
+        .group_by([col("key")])
+        .agg([
+            len().cast(DataType::Float64).alias("count"),
+            col("mass_kg").sum().alias("m"),
+            (col("mass_kg") * col("mass_kg")).sum().alias("m2"),
+        ])
+        // in a fixed order, so that the sums over these rows are the same every time
+        .sort(["key"], Default::default())
         .collect()?;
+    // Dense [bin][class][kind] masses, the hold-up's change per fifth (mass and number on the
+    // deck: the series of MSER-5, observed five times a bin and averaged per bin) and the
+    // mass-weighted particle mass q_c = sum m^2 / sum m of each class's feed, from the sums.
+    let mut mass = vec![[0.0f64; 4]; n_bins * n_classes];
     let (mut mass_series, mut count_series) = (vec![0.0f64; fifths], vec![0.0f64; fifths]);
+    let (mut feed_m2, mut feed_m) = (vec![0.0f64; n_classes], vec![0.0f64; n_classes]);
     {
-        let ids = by_fifth.column("fifth")?.u32()?;
-        let (m, n) = (super::f64_values(&by_fifth, "mass")?, super::f64_values(&by_fifth, "count")?);
-        for row in 0..by_fifth.height() {
-            if let Some(j) = ids.get(row).map(|j| j as usize).filter(|j| *j < fifths) {
-                mass_series[j] += m[row].unwrap_or(0.0);
-                count_series[j] += n[row].unwrap_or(0.0);
+        let keys = sums.column("key")?.u64()?;
+        let (n, m, m2) =
+            (super::f64_values(&sums, "count")?, super::f64_values(&sums, "m")?, super::f64_values(&sums, "m2")?);
+        for row in 0..sums.height() {
+            let Some(key) = keys.get(row) else { continue };
+            let (fifth, bin, class, kind) = (
+                (key >> 40) as usize,
+                ((key >> 20) & OUTSIDE) as usize,
+                ((key >> 3) & 0xffff) as u16,
+                (key & 7) as usize,
+            );
+            let (n, m, m2) = (n[row].unwrap_or(0.0), m[row].unwrap_or(0.0), m2[row].unwrap_or(0.0));
+            let sign = match kind {
+                0 => 1.0,
+                k if k < KINDS.len() => -1.0,
+                _ => 0.0,
+            };
+            if fifth < fifths {
+                mass_series[fifth] += sign * m;
+                count_series[fifth] += sign * n;
+            }
+            let Some(&ci) = class_index.get(&class) else { continue };
+            if kind == 0 {
+                feed_m2[ci] += m2;
+                feed_m[ci] += m;
+            }
+            if bin < n_bins && kind < KINDS.len() {
+                mass[bin * n_classes + ci][kind] += m;
             }
         }
     }
+    let q: Vec<f64> = feed_m2.iter().zip(&feed_m).map(|(m2, m)| if *m > 0.0 { m2 / m } else { 0.0 }).collect();
     let per_bin_mean = |changes: &[f64]| -> Vec<f64> {
         let mut running = 0.0;
         let at_fifths: Vec<f64> = changes
