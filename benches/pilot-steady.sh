@@ -4,13 +4,13 @@
 # and the split of a step, on 1 and 2 threads, REPS runs each (alternating), from the README's
 # build. Prints one line per run and the medians.
 #
-#   benches/pilot-steady.sh [REPS] [SCENE]
+#   benches/pilot-steady.sh [REPS] [SCENE]    (SCREENFLOW_BIN=... times another build)
 set -euo pipefail
 reps=${1:-2}
 root=$(cd "$(dirname "$0")/.." && pwd)
 scene=${2:-$root/scenes/bench-pilot-steady.yaml}
-(cd "$root" && cargo build --quiet)
-bin=$root/target/debug/screenflow
+if [ -z "${SCREENFLOW_BIN:-}" ]; then (cd "$root" && cargo build --quiet); fi
+bin=${SCREENFLOW_BIN:-$root/target/debug/screenflow}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 for r in $(seq "$reps"); do
