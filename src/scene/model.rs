@@ -247,6 +247,12 @@ pub struct ParticleTable {
     pub radius_m: Vec<f64>,
     pub velocity_m_s: Vec<[f64; 3]>,
     pub angular_velocity_rad_s: Vec<[f64; 3]>,
+    /// A charge of clumps (a Parquet file with a `template` column, as a clump run's
+    /// final_states): each row's size class, its template among the class's clumps and its
+    /// orientation [x, y, z, w] (body to deck frame for a screen); empty for spheres.
+    pub size_class: Vec<u16>,
+    pub template: Vec<u16>,
+    pub orientation: Vec<[f64; 4]>,
 }
 
 /// The modelling shortcuts a scene takes (1 and None: none).

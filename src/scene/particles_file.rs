@@ -3,6 +3,9 @@
 //! Columns: `x_m, y_m, z_m, radius_m` required; `id` (or `particle_id`, as in a run's
 //! states), `vx_m_s, vy_m_s, vz_m_s` and
 //! `wx_rad_s, wy_rad_s, wz_rad_s` optional (ids default to 1..N, velocities to zero).
+//! A Parquet file with a `template` column is a charge of clumps, as a clump run's
+//! final_states: then `size_class` and `qx, qy, qz, qw` are required too, and every row is a
+//! clump (its `radius_m`, the bounding radius, is not used: the template gives the spheres).
 //! Errors name the line (CSV) or row (Parquet) and the column.
 
 use std::collections::HashSet;
@@ -10,7 +13,10 @@ use std::fs::File;
 use std::io::{BufRead, BufReader, Read};
 use std::path::Path;
 
-use arrow_array::{Array, Float32Array, Float64Array, Int32Array, Int64Array, RecordBatch, UInt32Array, UInt64Array};
+use arrow_array::{
+    Array, Float32Array, Float64Array, Int16Array, Int32Array, Int64Array, RecordBatch, UInt16Array, UInt32Array,
+    UInt64Array,
+};
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 
 use crate::scene::model::ParticleTable;
@@ -50,6 +56,12 @@ fn read_csv<R: Read>(reader: BufReader<R>) -> Result<ParticleTable, String> {
     };
     let columns: Vec<String> = header.split(',').map(|c| c.trim().to_string()).collect();
     let find = |name: &str| columns.iter().position(|c| c == name);
+    if find("template").is_some() {
+        return Err(
+            "line 1: a charge of clumps (column template) is read from a Parquet file, as a clump run's final_states"
+                .to_string(),
+        );
+    }
     let mut required = [0usize; 4];
     for (slot, name) in required.iter_mut().zip(REQUIRED) {
         *slot = find(name).ok_or_else(|| format!("line 1: missing column {name} (have: {})", columns.join(", ")))?;
@@ -151,6 +163,29 @@ fn read_parquet(path: &Path) -> Result<ParticleTable, String> {
             has_id = true;
             table.id.extend(ids);
         }
+        let clump = batch.column_by_name("template").is_some();
+        if base > 0 && clump != !table.template.is_empty() {
+            return Err(format!("column template is missing from some row groups (rows from {base})"));
+        }
+        if clump {
+            let ints = |name: &str| -> Result<Vec<u16>, String> {
+                let values = integer_column(&batch, name, base)?
+                    .ok_or_else(|| format!("a charge of clumps (column template) needs column {name}"))?;
+                values
+                    .into_iter()
+                    .map(|v| {
+                        u16::try_from(v)
+                            .map_err(|_| format!("column {name} has {v} (rows from {base}), expected 0 to 65535"))
+                    })
+                    .collect()
+            };
+            table.template.extend(ints("template")?);
+            table.size_class.extend(ints("size_class")?);
+            let (Some(qx), Some(qy), Some(qz), Some(qw)) = (col("qx")?, col("qy")?, col("qz")?, col("qw")?) else {
+                return Err("a charge of clumps (column template) needs columns qx, qy, qz, qw".to_string());
+            };
+            table.orientation.extend((0..batch.num_rows()).map(|row| [qx[row], qy[row], qz[row], qw[row]]));
+        }
     }
     if !has_id {
         table.id = (1..=table.radius_m.len() as u64).collect();
@@ -175,24 +210,40 @@ fn float_column(batch: &RecordBatch, name: &str, base: usize) -> Result<Option<V
 }
 
 fn id_column(batch: &RecordBatch, base: usize) -> Result<Option<Vec<u64>>, String> {
-    let Some(array) = batch.column_by_name("id").or_else(|| batch.column_by_name("particle_id")) else {
+    let name = if batch.column_by_name("id").is_some() { "id" } else { "particle_id" };
+    integer_values(batch, name, "id", base)
+}
+
+/// An integer column's values (any integer type, no nulls, none negative).
+fn integer_column(batch: &RecordBatch, name: &str, base: usize) -> Result<Option<Vec<u64>>, String> {
+    integer_values(batch, name, name, base)
+}
+
+/// The values of column `name` (`shown` in errors).
+fn integer_values(batch: &RecordBatch, name: &str, shown: &str, base: usize) -> Result<Option<Vec<u64>>, String> {
+    let Some(array) = batch.column_by_name(name) else {
         return Ok(None);
     };
     if array.null_count() > 0 {
-        return Err(format!("column id has nulls (rows from {base})"));
+        return Err(format!("column {shown} has nulls (rows from {base})"));
     }
     let any = array.as_any();
-    let negative = || format!("column id has a negative value (rows from {base})");
+    let negative = || format!("column {shown} has a negative value (rows from {base})");
+    let signed = |v: &[i64]| v.iter().map(|v| u64::try_from(*v).map_err(|_| negative())).collect::<Result<_, _>>();
     if let Some(a) = any.downcast_ref::<UInt64Array>() {
         Ok(Some(a.values().to_vec()))
     } else if let Some(a) = any.downcast_ref::<UInt32Array>() {
         Ok(Some(a.values().iter().map(|v| u64::from(*v)).collect()))
+    } else if let Some(a) = any.downcast_ref::<UInt16Array>() {
+        Ok(Some(a.values().iter().map(|v| u64::from(*v)).collect()))
     } else if let Some(a) = any.downcast_ref::<Int64Array>() {
-        a.values().iter().map(|v| u64::try_from(*v).map_err(|_| negative())).collect::<Result<_, _>>().map(Some)
+        signed(a.values()).map(Some)
     } else if let Some(a) = any.downcast_ref::<Int32Array>() {
-        a.values().iter().map(|v| u64::try_from(*v).map_err(|_| negative())).collect::<Result<_, _>>().map(Some)
+        signed(&a.values().iter().map(|v| i64::from(*v)).collect::<Vec<_>>()).map(Some)
+    } else if let Some(a) = any.downcast_ref::<Int16Array>() {
+        signed(&a.values().iter().map(|v| i64::from(*v)).collect::<Vec<_>>()).map(Some)
     } else {
-        Err(format!("column id is {}, expected an integer column", array.data_type()))
+        Err(format!("column {shown} is {}, expected an integer column", array.data_type()))
     }
 }
 
@@ -207,6 +258,16 @@ fn check(table: &ParticleTable) -> Result<(), String> {
         }
         if !p.iter().all(|c| c.is_finite()) {
             return Err(format!("particle {} (row {}): position {p:?} is not finite", table.id[row], row + 1));
+        }
+        if let Some(q) = table.orientation.get(row) {
+            let norm = q.iter().map(|c| c * c).sum::<f64>().sqrt();
+            if !(norm.is_finite() && (norm - 1.0).abs() < 1e-6) {
+                return Err(format!(
+                    "particle {} (row {}): orientation (qx, qy, qz, qw) = {q:?} is not a unit quaternion",
+                    table.id[row],
+                    row + 1
+                ));
+            }
         }
         let v = table.velocity_m_s[row];
         let w = table.angular_velocity_rad_s[row];

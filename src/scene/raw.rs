@@ -463,7 +463,9 @@ pub struct RawParticlesFile {
     /// vz_m_s`, `wx_rad_s, wy_rad_s, wz_rad_s`. A relative path is relative to the scene file.
     /// In a scene with a deck, positions and velocities are in the deck frame (as a run's
     /// final_states), and the particles are a charge on the deck: each gets a feed event at
-    /// t = 0 and its fate.
+    /// t = 0 and its fate. A Parquet file with a `template` column is a charge of clumps (a
+    /// clump run's final_states, scripts/make-steady-bed.py): `size_class`, `template` (the
+    /// index among the class's templates of the scene's feed) and `qx, qy, qz, qw` on every row.
     pub file: String,
     /// Material of the particles (a name from `materials`).
     pub material: String,

@@ -212,7 +212,22 @@ impl<'a> Runner<'a> {
                 Some(deck) => crate::deck::DeckFrame::new(deck.incline_rad).to_deck(x),
                 None => x,
             };
-            for i in 0..p.len() {
+            let clump_classes = scene.feed.as_ref().filter(|_| !initial.data.template.is_empty()).map(|f| &f.classes);
+            if let Some(classes) = clump_classes {
+                // a charge of clumps: one feed event a body, its centre and velocity as in the file
+                let t = &initial.data;
+                for i in 0..t.id.len() {
+                    let class = t.size_class[i];
+                    let clump = &classes[class as usize].clumps[t.template[i] as usize];
+                    let size_mm = initial.class_sizes_m[class as usize] * 1e3;
+                    let (x, v) = (dem::DVec3::from(t.position_m[i]), dem::DVec3::from(t.velocity_m_s[i]));
+                    let e = ledger.feed(t.id[i], class, size_mm, clump.mass_kg, clump.bounding_radius_m, 0.0, x, v);
+                    if scene.outputs.events {
+                        events.push(e);
+                    }
+                }
+            }
+            for i in (0..p.len()).filter(|_| clump_classes.is_none()) {
                 let (class, size_mm) = match initial.classes.as_deref() {
                     Some(classes) => (classes[i], initial.class_sizes_m[classes[i] as usize] * 1e3),
                     None => (0, p.radii()[i] * 2e3),

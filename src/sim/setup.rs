@@ -2,9 +2,11 @@
 //! the particles a scene starts with.
 
 use dem::{
-    AaBox, ContactModel, DVec3, Interaction, Material, MaterialTable, Motion as DemMotion, ParticleInit, Periodicity,
-    Plane, RollingModel as DemRolling, Wall as DemWall, WallShape, World, WorldConfig,
+    AaBox, BodyInit, ContactModel, DQuat, DVec3, Interaction, Material, MaterialTable, Motion as DemMotion,
+    ParticleInit, Periodicity, Plane, RollingModel as DemRolling, Wall as DemWall, WallShape, World, WorldConfig,
 };
+
+use glam::DMat3;
 
 use crate::scene::Scene;
 use crate::scene::model::{Motion, Wall};
@@ -89,6 +91,10 @@ pub fn world(scene: &Scene, smallest_radius_m: f64) -> World {
             Some(deck) => crate::deck::DeckFrame::new(deck.incline_rad).to_world(DVec3::from(v)),
             None => DVec3::from(v),
         };
+        if !t.template.is_empty() {
+            add_clump_charge(&mut world, scene, initial);
+            return world;
+        }
         let inits: Vec<ParticleInit> = (0..t.id.len())
             .map(|i| ParticleInit {
                 id: t.id[i],
@@ -102,4 +108,30 @@ pub fn world(scene: &Scene, smallest_radius_m: f64) -> World {
         world.add_particles(&inits);
     }
     world
+}
+
+/// A charge of clumps (deck frame in the file): one body per row, made from its class's template
+/// as the feeder makes it.
+fn add_clump_charge(world: &mut World, scene: &Scene, initial: &crate::scene::model::InitialParticles) {
+    let (t, classes) = (&initial.data, &scene.feed.as_ref().expect("a clump charge has a feed (checked)").classes);
+    let frame = scene.deck.as_ref().map(|deck| crate::deck::DeckFrame::new(deck.incline_rad));
+    let to_world = |v: [f64; 3]| frame.as_ref().map_or(DVec3::from(v), |f| f.to_world(DVec3::from(v)));
+    // body to deck frame, then deck to world: the deck frame's axes are the world's turned
+    let deck_to_world =
+        frame.as_ref().map_or(DQuat::IDENTITY, |f| DQuat::from_mat3(&DMat3::from_cols(f.ex, f.ey, f.ez)));
+    for i in 0..t.id.len() {
+        let clump = &classes[t.size_class[i] as usize].clumps[t.template[i] as usize];
+        let [ix, iy, iz] = clump.principal_inertia_kg_m2;
+        world.add_body(BodyInit {
+            id: t.id[i],
+            position: to_world(t.position_m[i]),
+            velocity: to_world(t.velocity_m_s[i]),
+            omega: to_world(t.angular_velocity_rad_s[i]),
+            orientation: deck_to_world * DQuat::from_array(t.orientation[i]),
+            mass: clump.mass_kg,
+            inertia: DVec3::new(ix, iy, iz),
+            spheres: clump.spheres_m.iter().map(|s| (DVec3::new(s[0], s[1], s[2]), s[3])).collect(),
+            material: initial.material as u16,
+        });
+    }
 }

@@ -189,3 +189,93 @@ fn a_killed_clump_run_resumes_to_the_same_run() {
         assert!(a == b, "{table}: the resumed clump run differs from the uninterrupted one");
     }
 }
+
+/// A clump run's final state is a particle file a run can start from (the steady beds of the
+/// benchmarks): clumps on a deck inclined by 10 degrees for 0.3 s, their final_states written
+/// as a bed by scripts/make-steady-bed.py, then a run from that bed. At t = 0 its states are
+/// the final ones to the rounding of the turn between the deck's frame and the world's (1e-12
+/// of a coordinate, 1e-9 of an orientation's component for the quaternion product), the same
+/// templates and classes, and each body's feed event has the mass its template gives (the first
+/// run's feed event of that id, exactly).
+#[test]
+fn a_clump_runs_final_state_is_a_charge_to_start_from() {
+    let dir = scratch("clump-bed");
+    let text = std::fs::read_to_string(repo().join("tests/scenes/good/clump-drop.yaml"))
+        .unwrap()
+        .replace("../../../scenes/", &format!("{}/scenes/", repo().display()))
+        .replace("incline_deg: 0", "incline_deg: 10");
+    let first = dir.join("first.yaml");
+    std::fs::write(&first, text.replace("duration_s: 0.6", "duration_s: 0.3")).unwrap();
+    let (run_a, run_b) = (dir.join("a"), dir.join("b"));
+    simulate(&first, &run_a, "2");
+    let bed = dir.join("bed.parquet");
+    let made = std::process::Command::new(crate::common::python())
+        .arg(repo().join("scripts/make-steady-bed.py"))
+        .args([&run_a, &bed])
+        .output()
+        .unwrap();
+    assert!(made.status.success(), "{}", String::from_utf8_lossy(&made.stderr));
+    let second = dir.join("second.yaml");
+    let states = "  states: {interval_s: 0.001, columns: [velocity, angular_velocity, size, orientation]}\n";
+    std::fs::write(
+        &second,
+        text.replace("duration_s: 0.6", "duration_s: 0.002").replace(
+            "outputs:\n",
+            &format!("particles: {{file: {}, material: rock}}\noutputs:\n{states}", bed.display()),
+        ),
+    )
+    .unwrap();
+    simulate(&second, &run_b, "1");
+
+    let bodies: i64 =
+        duckdb_rows(&run_a, "SELECT count(*) FROM read_parquet('RUN/final_states/*.parquet')")[0].parse().unwrap();
+    assert!(bodies > 20, "{bodies} clumps on the deck at 0.3 s: too few to test");
+    let joined = "FROM read_parquet('RUN/final_states/*.parquet') a JOIN read_parquet('OTHER/states/*.parquet') b \
+                  ON a.particle_id = b.particle_id AND b.time_s = 0";
+    let row = duckdb_rows(
+        &run_a,
+        &format!(
+            "SELECT count(*), max(greatest(abs(a.x_m - b.x_m), abs(a.y_m - b.y_m), abs(a.z_m - b.z_m))), \
+             max(greatest(abs(a.vx_m_s - b.vx_m_s), abs(a.vy_m_s - b.vy_m_s), abs(a.vz_m_s - b.vz_m_s), \
+                          abs(a.wx_rad_s - b.wx_rad_s), abs(a.wy_rad_s - b.wy_rad_s), abs(a.wz_rad_s - b.wz_rad_s))), \
+             max(least(greatest(abs(a.qx - b.qx), abs(a.qy - b.qy), abs(a.qz - b.qz), abs(a.qw - b.qw)), \
+                       greatest(abs(a.qx + b.qx), abs(a.qy + b.qy), abs(a.qz + b.qz), abs(a.qw + b.qw)))), \
+             sum(CASE WHEN a.template = b.template AND a.size_class = b.size_class THEN 0 ELSE 1 END) {joined}"
+        )
+        .replace("OTHER", &run_b.display().to_string()),
+    )[0]
+    .split(' ')
+    .map(|v| v.parse::<f64>().unwrap())
+    .collect::<Vec<_>>();
+    assert_eq!(row[0] as i64, bodies, "every body of the bed is in the new run's first states");
+    assert!(row[1] < 1e-12, "positions differ by {} m", row[1]);
+    assert!(row[2] < 1e-9, "velocities or spins differ by {}", row[2]);
+    assert!(row[3] < 1e-9, "orientations differ by {} (q and -q are the same turn)", row[3]);
+    assert_eq!(row[4], 0.0, "templates or classes differ");
+    let masses = duckdb_rows(
+        &run_b,
+        &format!(
+            "SELECT count(*), sum(CASE WHEN a.mass_kg = b.mass_kg THEN 0 ELSE 1 END) \
+             FROM read_parquet('RUN/events/*.parquet') b JOIN read_parquet('{}/events/*.parquet') a \
+             ON a.particle_id = b.particle_id AND a.event = 'feed' AND b.event = 'feed' AND b.time_s = 0",
+            run_a.display()
+        ),
+    );
+    assert_eq!(masses, vec![format!("{bodies} 0")], "one feed event a body, with its template's mass");
+
+    // a template the class does not have is refused, naming the particle and the file's key
+    let script = format!(
+        "import pyarrow as pa, pyarrow.compute as pc, pyarrow.parquet as pq\n\
+         t = pq.read_table('{0}')\n\
+         i = t.schema.get_field_index('template')\n\
+         t = t.set_column(i, 'template', pc.add(t.column(i), pa.scalar(9, t.schema.field(i).type)))\n\
+         pq.write_table(t, '{0}', compression='zstd')",
+        bed.display()
+    );
+    let out = std::process::Command::new(crate::common::python()).args(["-c", &script]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let refused = screenflow(&["check", second.to_str().unwrap()]);
+    assert_eq!(refused.status.code(), Some(2), "{}", stderr(&refused));
+    let err = stderr(&refused);
+    assert!(err.contains("particles.file") && err.contains("has 3 templates"), "{err}");
+}

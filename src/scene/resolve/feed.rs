@@ -274,11 +274,22 @@ pub(super) fn charge_classes(
             return p;
         }
         (Some(f), None) => {
-            if f.classes.iter().any(|k| !k.clumps.is_empty()) {
+            let clump_feed = f.classes.iter().any(|k| !k.clumps.is_empty());
+            if !p.data.template.is_empty() {
+                return clump_charge(c, p, raw, f);
+            }
+            if clump_feed {
                 c.fail_here("particles.file", "a charge of spheres cannot join a feed of clumps");
                 return p;
             }
             f.classes.iter().map(|k| k.size_m).collect()
+        }
+        _ if !p.data.template.is_empty() => {
+            c.fail_here(
+                "particles.file",
+                "a charge of clumps takes its templates from the feed's classes: add a `feed` of clumps",
+            );
+            return p;
         }
         (None, Some(sizes)) => {
             for (i, &s) in sizes.iter().enumerate() {
@@ -318,5 +329,32 @@ pub(super) fn charge_classes(
     }
     p.class_sizes_m = sizes_m;
     p.classes = Some(classes);
+    p
+}
+
+/// A charge of clumps: each row names its class and its template among the class's clumps.
+fn clump_charge(
+    c: &mut Checker,
+    mut p: InitialParticles,
+    raw: &crate::scene::raw::RawParticlesFile,
+    feed: &Feed,
+) -> InitialParticles {
+    for (row, (&class, &template)) in p.data.size_class.iter().zip(&p.data.template).enumerate() {
+        let known = feed.classes.get(class as usize).map(|k| k.clumps.len());
+        let why = match known {
+            None => Some(format!("size_class {class}: the feed has {} classes", feed.classes.len())),
+            Some(0) => Some(format!("size_class {class} is a class of spheres in the feed")),
+            Some(n) if template as usize >= n => {
+                Some(format!("template {template}: its class {class} has {n} templates"))
+            }
+            Some(_) => None,
+        };
+        if let Some(why) = why {
+            c.fail("particles.file", &raw.file, format!("particle {} (row {}): {why}", p.data.id[row], row + 1));
+            return p;
+        }
+    }
+    p.class_sizes_m = feed.classes.iter().map(|k| k.size_m).collect();
+    p.classes = Some(p.data.size_class.clone());
     p
 }

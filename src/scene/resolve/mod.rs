@@ -356,6 +356,9 @@ pub fn resolve(raw: &RawScene, file: &Path, index: &LocationIndex) -> Result<Sce
     let particles = match (particles, &raw.particles) {
         (Some(p), Some(raw_p)) if deck.is_some() => Some(charge_classes(&mut c, p, raw_p, feed.as_ref())),
         (p, Some(raw_p)) => {
+            if p.as_ref().is_some_and(|p| !p.data.template.is_empty()) {
+                c.fail_here("particles.file", "a charge of clumps lies on a deck and takes its templates from a feed of clumps: add a `deck` and a `feed`");
+            }
             if raw_p.size_classes_mm.is_some() {
                 c.fail_here(
                     "particles.size_classes_mm",
