@@ -1,15 +1,17 @@
 # The shape knob of error against run time on the study's screen: the open-area 7 x 7 scene at
 # 25 t/h with clumps of the three bundled templates (6, 8 and 8 spheres), against the same
-# templates cut to their 3 largest spheres and to 1 (spheres of the class size); 6 s simulated
-# with a checkpoint every 0.25 s, analysed by pipelines/metrics.yaml.
+# templates cut to their 3 largest spheres and to 1 (spheres of the class size); on the sphere
+# ladder's strip of 5 aperture pitches across (periodic sides, 0.36 of the deck's work), 6 s
+# simulated with a checkpoint every 0.25 s, analysed by pipelines/metrics.yaml. The reference's
+# final state (6 s: a whole number of vibration periods) is the clump benchmark's bed.
 #
 #   screenflow ladder studies/error-vs-runtime-clumps.yaml --out runs/error-vs-runtime-clumps
 #
-# About ten times the sphere ladder's cost per point (a clump run's sphere-steps): days on one
-# workstation core; resumable like every ladder. Results in docs/error-vs-runtime.md.
+# About ten times the sphere ladder's cost per point for the templates (a clump run's
+# sphere-steps), hours on one workstation core; resumable like every ladder. Results in docs/error-vs-runtime.md.
 description: particle shape, open-area 7 x 7 at 25 t/h with clumps
 scene: ../scenes/open-area-7x7-clumps.yaml
-set: [time.duration_s=6.0, outputs.checkpoint.interval_s=0.25]
+set: [time.duration_s=6.0, outputs.checkpoint.interval_s=0.25, fidelity.strip_pitches=5]
 pipeline: ../pipelines/metrics.yaml
 # each finished run's result (manifest and summary, a few kB), kept in git: the report is
 # written again and the runs continued on another machine without the finished runs

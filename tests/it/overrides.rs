@@ -294,3 +294,39 @@ fn the_width_knob_cuts_a_periodic_strip() {
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     assert!(stderr(&out).contains("fidelity.strip_pitches = 3: a strip is cut from a deck"), "{}", stderr(&out));
 }
+
+/// A charge on a strip: a strip run's final state starts a run of the same strip, and the
+/// study's batch charge, spread over the full 300 mm deck, is refused on a strip of 5 pitches
+/// (107 mm) naming a particle outside it.
+#[test]
+fn a_charge_on_a_strip_lies_across_it() {
+    let out = screenflow(&["check", "scenes/batch-charge.yaml", "--set", "fidelity.strip_pitches=5"]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("particles.file") && stderr(&out).contains("outside the strip of 5 pitches (0 to 107.1"),
+        "{}",
+        stderr(&out)
+    );
+    let dir = scratch("strip-charge");
+    let run = dir.join("run");
+    let strip = ["--set", "fidelity.strip_pitches=3"];
+    let out = screenflow(
+        &[
+            &["simulate", "scenes/smoke.yaml", "--out", run.to_str().unwrap(), "--quiet"][..],
+            &strip,
+            &["--set", "time.duration_s=0.5"],
+        ]
+        .concat(),
+    );
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let bed = dir.join("bed.parquet");
+    let made = std::process::Command::new(crate::common::python())
+        .arg(repo().join("scripts/make-steady-bed.py"))
+        .args([&run, &bed])
+        .output()
+        .unwrap();
+    assert!(made.status.success(), "{}", String::from_utf8_lossy(&made.stderr));
+    let charge = format!("particles={{file: {}, material: rock}}", bed.display());
+    let out = screenflow(&[&["check", "scenes/smoke.yaml"][..], &strip, &["--set", &charge]].concat());
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+}

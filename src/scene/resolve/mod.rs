@@ -289,8 +289,6 @@ pub fn resolve(raw: &RawScene, file: &Path, index: &LocationIndex) -> Result<Sce
             Some("at least 1 aperture pitch across")
         } else if deck.is_none() {
             Some("a strip is cut from a deck: add a `deck` section")
-        } else if raw.particles.is_some() {
-            Some("a charge from a particle file is laid out on the full deck: a strip takes a `feed` only")
         } else if raw.periodic.as_ref().is_some_and(|p| p.y_m.is_some()) {
             Some("a strip makes the sides periodic itself: remove `periodic.y_m`")
         } else {
@@ -352,6 +350,25 @@ pub fn resolve(raw: &RawScene, file: &Path, index: &LocationIndex) -> Result<Sce
     });
     if feed.is_none() && raw.particles.is_none() {
         c.fail_here("", "the scene has no particles: give a `feed` or a `particles` file");
+    }
+    // a charge on a strip lies across it (a strip run's final state: its centres wrapped into
+    // the period)
+    if let (Some(s), Some(p), Some(raw_p)) = (&strip, &particles, &raw.particles) {
+        let outside = p.data.position_m.iter().position(|x| !(0.0..=s.width_m).contains(&x[1]));
+        if let Some(row) = outside {
+            c.fail(
+                "particles.file",
+                &raw_p.file,
+                format!(
+                    "particle {} (row {}) lies at y = {} mm, outside the strip of {} pitches (0 to {} mm): a charge on a strip is a strip run's state",
+                    p.data.id[row],
+                    row + 1,
+                    p.data.position_m[row][1] * 1e3,
+                    s.pitches,
+                    s.width_m * 1e3
+                ),
+            );
+        }
     }
     let particles = match (particles, &raw.particles) {
         (Some(p), Some(raw_p)) if deck.is_some() => Some(charge_classes(&mut c, p, raw_p, feed.as_ref())),
