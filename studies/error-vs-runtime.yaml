@@ -48,11 +48,15 @@ knobs:
     reference: deck
     levels:
       deck: [fidelity.strip_pitches=null]
+      # no steady window detected within 8 s on the full deck or the 7-pitch strip either:
+      # their runs over the 5-pitch strip's window too
+      deck_from_3.5s: {set: [fidelity.strip_pitches=null], pipeline_set: [window_start_s=3.5, window_end_s=8.0]}
       strip_7: [fidelity.strip_pitches=7]
+      strip_7_from_3.5s: {set: [fidelity.strip_pitches=7], pipeline_set: [window_start_s=3.5, window_end_s=8.0]}
       strip_5: []
       strip_3: [fidelity.strip_pitches=3]
       # the 3-pitch strip's hold-up is too noisy for the detector within 8 s: its run analysed
-      # over the reference's window too (an analysis-only level of the same run)
+      # over the 5-pitch strip's window too (an analysis-only level of the same run)
       strip_3_from_3.5s: {set: [fidelity.strip_pitches=3], pipeline_set: [window_start_s=3.5, window_end_s=8.0]}
   window:
     doc: the strip's run analysed as if it had stopped at 4 s and 6 s (window detected, or given from 3.5 s), and with the window starting at 3 s and 4 s (analysis-only levels, nothing to run)
