@@ -209,12 +209,7 @@ fn a_clump_runs_final_state_is_a_charge_to_start_from() {
     let (run_a, run_b) = (dir.join("a"), dir.join("b"));
     simulate(&first, &run_a, "2");
     let bed = dir.join("bed.parquet");
-    let made = std::process::Command::new(crate::common::python())
-        .arg(repo().join("scripts/make-steady-bed.py"))
-        .args([&run_a, &bed])
-        .output()
-        .unwrap();
-    assert!(made.status.success(), "{}", String::from_utf8_lossy(&made.stderr));
+    crate::common::make_steady_bed(&run_a, &bed);
     let second = dir.join("second.yaml");
     let states = "  states: {interval_s: 0.001, columns: [velocity, angular_velocity, size, orientation]}\n";
     std::fs::write(

@@ -45,3 +45,9 @@ pub fn python() -> PathBuf {
     );
     venv
 }
+
+/// `scripts/make-steady-bed.py RUN BED`: a run's final state as a particle file.
+pub fn make_steady_bed(run: &Path, bed: &Path) {
+    let made = Command::new(python()).arg(repo().join("scripts/make-steady-bed.py")).args([run, bed]).output().unwrap();
+    assert!(made.status.success(), "{}", String::from_utf8_lossy(&made.stderr));
+}

@@ -320,12 +320,7 @@ fn a_charge_on_a_strip_lies_across_it() {
     );
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     let bed = dir.join("bed.parquet");
-    let made = std::process::Command::new(crate::common::python())
-        .arg(repo().join("scripts/make-steady-bed.py"))
-        .args([&run, &bed])
-        .output()
-        .unwrap();
-    assert!(made.status.success(), "{}", String::from_utf8_lossy(&made.stderr));
+    crate::common::make_steady_bed(&run, &bed);
     let charge = format!("particles={{file: {}, material: rock}}", bed.display());
     let out = screenflow(&[&["check", "scenes/smoke.yaml"][..], &strip, &["--set", &charge]].concat());
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
