@@ -164,7 +164,8 @@ fn read_parquet(path: &Path) -> Result<ParticleTable, String> {
             table.id.extend(ids);
         }
         let clump = batch.column_by_name("template").is_some();
-        if base > 0 && clump != !table.template.is_empty() {
+        let clumps_so_far = !table.template.is_empty();
+        if base > 0 && clump != clumps_so_far {
             return Err(format!("column template is missing from some row groups (rows from {base})"));
         }
         if clump {

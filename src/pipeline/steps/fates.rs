@@ -77,9 +77,13 @@ pub fn window_events(ctx: &Ctx, events: &str, w: &Window) -> PolarsResult<LazyFr
 /// is one pass over the events instead of one per sum; the masses are summed in another order
 /// than event by event, which moves their last digits.
 pub fn window_sums(ctx: &Ctx, events: &str, w: &Window) -> PolarsResult<LazyFrame> {
-    let key = (events.to_string(), [w.start_s.to_bits(), w.end_s.to_bits()], w.batches);
-    let cached =
-        ctx.window_sums.borrow().iter().find(|(e, s, b, _)| (e, s, b) == (&key.0, &key.1, &key.2)).map(|c| c.3.clone());
+    let bounds = [w.start_s.to_bits(), w.end_s.to_bits()];
+    let cached = ctx
+        .window_sums
+        .borrow()
+        .iter()
+        .find(|c| c.events == events && c.bounds == bounds && c.batches == w.batches)
+        .map(|c| c.sums.clone());
     let df = match cached {
         Some(df) => df,
         None => {
@@ -89,7 +93,8 @@ pub fn window_sums(ctx: &Ctx, events: &str, w: &Window) -> PolarsResult<LazyFram
                 // in a fixed order, so that the sums over these rows are the same every time
                 .sort(["batch", "size_class", "size_mm", "event"], Default::default())
                 .collect()?;
-            ctx.window_sums.borrow_mut().push((key.0, key.1, key.2, df.clone()));
+            let entry = super::WindowSums { events: events.to_string(), bounds, batches: w.batches, sums: df.clone() };
+            ctx.window_sums.borrow_mut().push(entry);
             df
         }
     };

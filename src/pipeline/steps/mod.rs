@@ -92,7 +92,15 @@ pub struct Ctx<'a> {
     pub events_frame: std::cell::OnceCell<DataFrame>,
     /// [`fates::window_sums`] of each (events table, window) asked for: the fates and
     /// Equation 1 of one window sum the same few hundred rows.
-    pub window_sums: std::cell::RefCell<Vec<(String, [u64; 2], u32, DataFrame)>>,
+    pub window_sums: std::cell::RefCell<Vec<WindowSums>>,
+}
+
+/// The [`fates::window_sums`] of one events table over one window (its bounds' bits).
+pub struct WindowSums {
+    pub events: String,
+    pub bounds: [u64; 2],
+    pub batches: u32,
+    pub sums: DataFrame,
 }
 
 impl Ctx<'_> {
