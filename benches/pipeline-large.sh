@@ -44,13 +44,14 @@ for r in $(seq "$reps"); do
   echo "rep $r: metrics.yaml:       $(timed "$bin" pipeline "$root/pipelines/metrics.yaml" --run "$tmp/big" --out "$tmp/m" --quiet)"
   echo "rep $r: eq1-partition.yaml: $(timed "$bin" pipeline "$root/benches/eq1-partition.yaml" --run "$tmp/big" --out "$tmp/e" --quiet --set window_start_s="$t0" --set window_end_s="$t1")"
   for threads in 2 1; do
-    "$py" - "$root/docs/duckdb-query.sql" "$tmp/big" "$t0" "$t1" "$threads" <<'PY'
-import re, sys, time
+    "$py" - "$root/docs/duckdb-query.sql" "$tmp/big" "$t0" "$t1" "$threads" "$tmp/e/efficiency.json" <<'PY'
+import json, re, sys, time
 import duckdb
-sql, run, t0, t1, threads = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4], sys.argv[5]
+sql, run, t0, t1, threads, eq1 = sys.argv[1:7]
+cut = json.load(open(eq1))[0]["cut_size_mm"]  # the cut the pipeline used (the aperture width)
 q = open(sql).read().replace("RUN/", run + "/")
 q = re.sub(r"SELECT [0-9.]+ AS t0, [0-9.]+ AS t1", f"SELECT {t0} AS t0, {t1} AS t1", q)
-q = re.sub(r"[0-9.]+ AS cut_mm", "10.0 AS cut_mm", q)
+q = re.sub(r"[0-9.]+ AS cut_mm", f"{cut} AS cut_mm", q)
 con = duckdb.connect()
 con.execute(f"SET threads = {threads}")
 start = time.perf_counter()
