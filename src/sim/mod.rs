@@ -226,16 +226,17 @@ impl<'a> Runner<'a> {
                         events.push(e);
                     }
                 }
-            }
-            for i in (0..p.len()).filter(|_| clump_classes.is_none()) {
-                let (class, size_mm) = match initial.classes.as_deref() {
-                    Some(classes) => (classes[i], initial.class_sizes_m[classes[i] as usize] * 1e3),
-                    None => (0, p.radii()[i] * 2e3),
-                };
-                let (x, v) = (to_events(p.positions()[i]), to_events(p.velocities()[i]));
-                let e = ledger.feed(p.ids()[i], class, size_mm, p.masses()[i], p.radii()[i], 0.0, x, v);
-                if scene.outputs.events {
-                    events.push(e);
+            } else {
+                for i in 0..p.len() {
+                    let (class, size_mm) = match initial.classes.as_deref() {
+                        Some(classes) => (classes[i], initial.class_sizes_m[classes[i] as usize] * 1e3),
+                        None => (0, p.radii()[i] * 2e3),
+                    };
+                    let (x, v) = (to_events(p.positions()[i]), to_events(p.velocities()[i]));
+                    let e = ledger.feed(p.ids()[i], class, size_mm, p.masses()[i], p.radii()[i], 0.0, x, v);
+                    if scene.outputs.events {
+                        events.push(e);
+                    }
                 }
             }
         }

@@ -113,7 +113,6 @@ fn ratio(a: f64, b: f64) -> f64 {
     }
 }
 
-const KINDS: [&str; 4] = super::BALANCE_KINDS;
 /// The bin (and fifth) index of events after the last bin; also the largest index.
 const OUTSIDE: u64 = (1 << 20) - 1;
 
@@ -202,7 +201,7 @@ pub fn run(ctx: &Ctx, events: &str, s: &Settings) -> PolarsResult<StepResult> {
             let (n, m, m2) = (n[row].unwrap_or(0.0), m[row].unwrap_or(0.0), m2[row].unwrap_or(0.0));
             let sign = match kind {
                 0 => 1.0,
-                k if k < KINDS.len() => -1.0,
+                k if k < super::BALANCE_KINDS.len() => -1.0,
                 _ => 0.0,
             };
             if fifth < fifths {
@@ -214,7 +213,7 @@ pub fn run(ctx: &Ctx, events: &str, s: &Settings) -> PolarsResult<StepResult> {
                 feed_m2[ci] += m2;
                 feed_m[ci] += m;
             }
-            if bin < n_bins && kind < KINDS.len() {
+            if bin < n_bins && kind < super::BALANCE_KINDS.len() {
                 mass[bin * n_classes + ci][kind] += m;
             }
         }
