@@ -93,7 +93,7 @@ impl fmt::Display for GuardViolation {
                     limit * 100.0
                 )
             }
-            GuardCause::Speed { speed, limit } => write!(f, "speed {speed:.3} m/s exceeds {limit} m/s"),
+            GuardCause::Speed { speed, limit } => write!(f, "speed {speed:.3} m/s exceeds {limit:.1} m/s"),
         }
     }
 }

@@ -24,6 +24,10 @@ use dem::contact::timestep::{hertz_impact, rayleigh_time};
 /// Nominal transport speed used to estimate the hold-up of a screen, m/s.
 pub const NOMINAL_TRANSPORT_SPEED_M_S: f64 = 0.3;
 
+/// A run stops on an overlap beyond this fraction of the smaller radius: the Hertz law no
+/// longer describes such a contact.
+pub const GUARD_OVERLAP_FRACTION: f64 = 0.95;
+
 #[derive(Debug, Clone, Serialize)]
 pub struct Report {
     pub scene: String,
@@ -41,6 +45,8 @@ pub struct Report {
     pub impact_speed_m_s: f64,
     pub impact_speed_source: &'static str,
     pub shortest_contact: ContactReport,
+    /// The speed beyond which a run stops: an impact any faster would leave the contact law.
+    pub guard_speed: GuardSpeedReport,
     pub steps_per_contact: f64,
     pub min_steps_per_contact: f64,
     /// Largest dt both limits accept.
@@ -96,6 +102,21 @@ pub struct ContactReport {
     pub radius_m: f64,
     pub duration_s: f64,
     pub max_overlap_fraction_of_radius: f64,
+}
+
+/// The run guard's speed limit: the lowest speed at which a head-on impact of a scene's
+/// smallest sphere (on its own kind or on a wall) would overlap [`GUARD_OVERLAP_FRACTION`] of
+/// its radius, or last fewer than half the steps per contact `check` asks for. Below it every
+/// impact is one the step resolves, however fast the particle is in the screen's terms (a
+/// fine squeezed out from under a rock leaves at tens of m/s: docs/error-vs-runtime.md).
+#[derive(Debug, Clone, Serialize)]
+pub struct GuardSpeedReport {
+    pub speed_m_s: f64,
+    /// `particle-particle` or `particle-wall`.
+    pub kind: &'static str,
+    pub radius_m: f64,
+    /// `overlap` or `steps`: which of the two limits it is.
+    pub limit: &'static str,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -192,7 +213,7 @@ pub fn report(scene: &Scene) -> Report {
         .fold((f64::INFINITY, 0.0), |best, x| if x.0 < best.0 { x } else { best });
 
     let (impact_speed_m_s, impact_speed_source) = impact_speed(scene, g);
-    let shortest_contact = shortest_contact(scene, &kinds, impact_speed_m_s);
+    let (shortest_contact, guard_speed) = contact_limits(scene, &kinds, impact_speed_m_s);
     let stab = &scene.stability;
     let stable_dt_s = (stab.max_dt_fraction_of_rayleigh * smallest_rayleigh_time_s)
         .min(shortest_contact.duration_s / stab.min_steps_per_contact);
@@ -260,6 +281,7 @@ pub fn report(scene: &Scene) -> Report {
         steps_per_contact: shortest_contact.duration_s / scene.dt_s,
         min_steps_per_contact: stab.min_steps_per_contact,
         shortest_contact,
+        guard_speed,
         stable_dt_s,
         stable: scene.dt_s <= stable_dt_s,
         deck,
@@ -328,7 +350,9 @@ fn impact_speed(scene: &Scene, g: f64) -> (f64, &'static str) {
     (speed.max(1.0), "estimated from the feed drop, the particles' speeds and the walls' peak speed")
 }
 
-fn shortest_contact(scene: &Scene, kinds: &[ParticleKind], speed: f64) -> ContactReport {
+/// The shortest Hertz contact at `speed`, and the guard's speed limit (both over the smallest
+/// sphere of each kind, on its own kind and on each wall material).
+fn contact_limits(scene: &Scene, kinds: &[ParticleKind], speed: f64) -> (ContactReport, GuardSpeedReport) {
     let wall_materials: Vec<MaterialId> =
         scene.deck.iter().map(|d| d.material).chain(scene.walls.iter().map(|w| w.material())).collect();
     let pair_of = |a: MaterialId, b: MaterialId| {
@@ -337,18 +361,30 @@ fn shortest_contact(scene: &Scene, kinds: &[ParticleKind], speed: f64) -> Contac
     };
     let mut best =
         ContactReport { kind: "none", radius_m: 0.0, duration_s: f64::INFINITY, max_overlap_fraction_of_radius: 0.0 };
+    let mut guard = GuardSpeedReport { speed_m_s: f64::INFINITY, kind: "none", radius_m: 0.0, limit: "none" };
+    let fewest_steps = 0.5 * scene.stability.min_steps_per_contact;
     for k in kinds {
         let density = scene.materials[k.material].density_kg_m3.unwrap_or(f64::NAN);
         let mass = k.mass_kg.unwrap_or(density * 4.0 / 3.0 * PI * k.radius_m.powi(3));
         let mut consider = |kind: &'static str, m_eff: f64, r_eff: f64, y_eff: f64| {
             let impact = hertz_impact(y_eff, r_eff, m_eff, speed);
+            let overlap = impact.delta_max / k.radius_m;
             if impact.contact_time < best.duration_s {
                 best = ContactReport {
                     kind,
                     radius_m: k.radius_m,
                     duration_s: impact.contact_time,
-                    max_overlap_fraction_of_radius: impact.delta_max / k.radius_m,
+                    max_overlap_fraction_of_radius: overlap,
                 };
+            }
+            // Hertz: the peak overlap grows as v^(4/5), the contact time falls as v^(-1/5)
+            let by_overlap = speed * (GUARD_OVERLAP_FRACTION / overlap).powf(1.25);
+            let by_steps = speed * (impact.contact_time / (scene.dt_s * fewest_steps)).powi(5);
+            let (v, limit) = if by_overlap <= by_steps { (by_overlap, "overlap") } else { (by_steps, "steps") };
+            // the overlap limit is the same for every size of a material (δ/R is): name the smallest
+            let tie = (v - guard.speed_m_s).abs() <= 1e-9 * v;
+            if (v < guard.speed_m_s && !tie) || (tie && k.radius_m < guard.radius_m) {
+                guard = GuardSpeedReport { speed_m_s: v, kind, radius_m: k.radius_m, limit };
             }
         };
         if let Some(pair) = pair_of(k.material, k.material) {
@@ -360,7 +396,7 @@ fn shortest_contact(scene: &Scene, kinds: &[ParticleKind], speed: f64) -> Contac
             }
         }
     }
-    best
+    (best, guard)
 }
 
 /// The report as a person reads it.
@@ -458,6 +494,19 @@ pub fn render_text(r: &Report) -> String {
     );
     let _ =
         writeln!(s, "  steps per contact: {:.1} (at least {} required)", r.steps_per_contact, r.min_steps_per_contact);
+    let g = &r.guard_speed;
+    let _ = writeln!(
+        s,
+        "  speed guard: {:.1} m/s (at that speed a head-on {} impact of radius {:.2} mm {})",
+        g.speed_m_s,
+        g.kind,
+        g.radius_m * 1e3,
+        if g.limit == "overlap" {
+            format!("overlaps {:.0} % of its radius", 100.0 * GUARD_OVERLAP_FRACTION)
+        } else {
+            format!("lasts {:.1} steps, half the required", 0.5 * r.min_steps_per_contact)
+        }
+    );
     let _ = writeln!(
         s,
         "  verdict: {} (largest accepted dt {:.3e} s)",

@@ -54,10 +54,10 @@ fn signal_name(signal: usize) -> &'static str {
     }
 }
 
-/// Guard limits of a scene: overlaps beyond half the radius, or speeds beyond ten times the
-/// largest expected impact speed (and at least 20 m/s), are not physical for these materials.
+/// Guard limits of a scene: the overlap, and the speed of impact, past which the contact law
+/// no longer describes a contact (`check`'s report gives both).
 pub fn guard_limits(report: &check::Report) -> GuardLimits {
-    GuardLimits { max_overlap_fraction: 0.95, max_speed: (10.0 * report.impact_speed_m_s).max(20.0) }
+    GuardLimits { max_overlap_fraction: check::GUARD_OVERLAP_FRACTION, max_speed: report.guard_speed.speed_m_s }
 }
 
 /// The scene file a run starts from: a checkpoint keeps it, so a resume needs only the run.

@@ -110,3 +110,25 @@ fn pilot_mixed_moduli_and_damping() {
     assert!((rock.effective_shear_pa / 5.561735e6 - 1.0).abs() < 1e-6);
     assert!((rock.damping_beta + 0.357857).abs() < 1e-6);
 }
+
+/// The run guard's speed limit. A sphere hitting the deck head on at v overlaps it by
+/// (15 m v^2 / (16 Y* sqrt R))^(2/5); with m = 4/3 pi rho R^3 that reaches 95 % of R at
+/// v^2 = 4 * 0.95^2.5 Y* / (5 pi rho), for every size: Y* = 5e7 / (2 (1 - 0.45^2)) = 3.1348e7 Pa,
+/// rho = 2700: 51.00 m/s (two spheres reach it at 2^(1/4) times that). The contacts are then still
+/// resolved: 24.7 steps at 2.36 m/s become 24.7 (51 / 2.36)^(-1/5) = 13 for two fines, above half
+/// the 15 required, so the overlap is the limit. Tolerance: the closed form to 1e-6.
+#[test]
+fn guard_speed_is_where_an_impact_leaves_the_contact_law() {
+    let r = report("scenes/open-area-7x7.yaml");
+    let y = 5e7 / (2.0 * (1.0 - 0.45f64.powi(2)));
+    let expected = (4.0 * 0.95f64.powf(2.5) * y / (5.0 * std::f64::consts::PI * 2700.0)).sqrt();
+    assert!((expected - 51.00).abs() < 0.005, "{expected}");
+    let g = &r["guard_speed"];
+    assert!((g["speed_m_s"].as_f64().unwrap() / expected - 1.0).abs() < 1e-6, "{g}");
+    assert_eq!(g["kind"], "particle-wall");
+    assert_eq!(g["limit"], "overlap");
+    // the smallest sphere is named (the limit is the same for every size)
+    assert_eq!(g["radius_m"].as_f64().unwrap(), 1.4e-3);
+    let text = stdout(&screenflow(&["check", "scenes/open-area-7x7.yaml"]));
+    assert!(text.contains("speed guard: 51.0 m/s"), "{text}");
+}

@@ -160,10 +160,11 @@ fn an_unstable_run_stops_with_exit_1_and_keeps_its_files() {
     let out = simulate("tests/scenes/good/overlapping-pair.yaml", &run, "1");
     assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
     let err = stderr(&out);
-    // the particle, the time and the cause: the pair springs apart far faster than the guard's
-    // bound (ten times the expected impact speed of 1 m/s, at least 20 m/s)
+    // the particle, the time and the cause: the pair springs apart at 70.6 m/s, faster than
+    // the guard's 51.0 m/s (the speed at which a 2 mm sphere of E = 5e7 Pa hitting the wall
+    // head on would overlap 95 % of its radius: check's report)
     assert!(err.contains("particle 1 at t = 1.000000e-4 s (step 100)"), "{err}");
-    assert!(err.contains("exceeds 20 m/s"), "{err}");
+    assert!(err.contains("exceeds 51.0 m/s"), "{err}");
     assert!(err.contains("there is no checkpoint"), "{err}");
     // and the next step, on a line of its own
     assert!(err.lines().any(|l| l.starts_with("hint: a smaller time step")), "{err}");
