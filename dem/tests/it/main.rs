@@ -10,5 +10,6 @@ mod impact;
 mod neighbor;
 mod resting;
 mod snapshot;
+mod squeeze;
 mod wall;
 mod walls;
