@@ -22,8 +22,21 @@ variants:
   slot-ar2-flow: {scene: ../scenes/slot-ar2-flow.yaml, set: [fidelity.strip_pitches=5]}
   slot-ar3-flow: {scene: ../scenes/slot-ar3-flow.yaml, set: [fidelity.strip_pitches=5]}
   slot-ar4-flow: {scene: ../scenes/slot-ar4-flow.yaml, set: [fidelity.strip_pitches=5]}
-  slot-ar2-perp: {scene: ../scenes/slot-ar2-perp.yaml, set: [fidelity.strip_pitches=4]}
-  slot-ar3-perp: {scene: ../scenes/slot-ar3-perp.yaml, set: [fidelity.strip_pitches=3]}
+  # its hold-up count wanders by +-2 % over seconds after filling by 3 s (12,000 particles at
+  # 5.5 s, 11,550 at 9.5 s): MSER-5 ends the hold-up mass's warm-up at 3.0 s but finds no end
+  # for the count in the run's first half. The window is given from 3.5 s (as the ladder's
+  # reference on the 7 x 7 deck has it); the balance tests pass over it (summary.json)
+  slot-ar2-perp:
+    scene: ../scenes/slot-ar2-perp.yaml
+    set: [fidelity.strip_pitches=4]
+    pipeline_set: [window_start_s=3.5]
+  # its hold-up overshoots (11,400 particles at 4 to 6 s) and settles at 10,900 from 7 s on:
+  # MSER-5 finds no end of the warm-up in the run's first half. The window is given from 7 s
+  # (five seconds, 3.4 mean residence times; the balance tests pass over it)
+  slot-ar3-perp:
+    scene: ../scenes/slot-ar3-perp.yaml
+    set: [fidelity.strip_pitches=3]
+    pipeline_set: [window_start_s=7.0]
   slot-ar4-perp: {scene: ../scenes/slot-ar4-perp.yaml, set: [fidelity.strip_pitches=2]}
   open-area-5x5: {scene: ../scenes/open-area-5x5.yaml, set: [fidelity.strip_pitches=4]}
   open-area-6x6: {scene: ../scenes/open-area-6x6.yaml, set: [fidelity.strip_pitches=4]}

@@ -59,6 +59,10 @@ pub struct VariantSpec {
     /// Its overrides (KEY=VALUE), after the study's `set`.
     #[serde(default)]
     pub set: Vec<String>,
+    /// Its pipeline parameters (NAME=VALUE), after the study's `pipeline_set`: e.g. the steady
+    /// window of a variant whose hold-up the pipeline's detector cannot settle.
+    #[serde(default)]
+    pub pipeline_set: Vec<String>,
 }
 
 #[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
@@ -165,6 +169,7 @@ pub fn plan(file: &Path, out: &Path) -> Result<Study, Error> {
             ));
         }
         let own = parse_sets(&format!("{path}.set"), &v.set)?;
+        let own_pipeline_sets = f.pipeline_sets(&format!("{path}.pipeline_set"), &v.pipeline_set)?;
         let scene = here.join(&v.scene);
         for seed in &seeds {
             let mut sets = common.clone();
@@ -186,7 +191,7 @@ pub fn plan(file: &Path, out: &Path) -> Result<Study, Error> {
                     scene: scene.clone(),
                     sets,
                     pipeline: here.join(&spec.pipeline),
-                    pipeline_sets: pipeline_sets.clone(),
+                    pipeline_sets: pipeline_sets.iter().chain(&own_pipeline_sets).cloned().collect(),
                     record: None,
                 },
                 estimated_particle_steps: check.estimated_particle_steps,

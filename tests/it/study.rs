@@ -249,3 +249,39 @@ fn a_study_record_stands_for_its_runs_once_they_are_gone() {
     let rows = duckdb_rows(&out, "SELECT status, cause FROM read_parquet('RUN/study.parquet')");
     assert!(rows[0].starts_with("failed") && rows[0].contains("holds a run of another scene"), "{rows:?}");
 }
+
+/// A variant's own pipeline parameters come after the study's: here its window ends at 0.8 s
+/// where the study's ends at 1.0, so its run is analysed over 0.4 to 0.8 s, and the record
+/// says which parameters analysed it, in order.
+#[test]
+fn a_variants_pipeline_parameters_follow_the_studys() {
+    let work = scratch("study-variant-window");
+    let file = work.join("study.yaml");
+    let repo = crate::common::repo().display().to_string();
+    std::fs::write(
+        &file,
+        format!(
+            "description: a variant with its own window\n\
+             pipeline: {repo}/tests/pipelines/good/fixed_window.yaml\n\
+             pipeline_set: [start_s=0.4, end_s=1.0, batches=4, cut_size_mm=10.5]\n\
+             set: [time.duration_s=1.0, fidelity.strip_pitches=3]\n\
+             variants:\n  short: {{scene: {repo}/scenes/smoke.yaml, pipeline_set: [end_s=0.8]}}\n\
+             record: record\n"
+        ),
+    )
+    .unwrap();
+    let out = work.join("out");
+    let run = screenflow(&["study", "run", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    assert_eq!(run.status.code(), Some(0), "{}", stderr(&run));
+    let key = "variant=short/seed=scene";
+    let recorded = read_json(&work.join("record").join(key).join("result.json"));
+    let sets: Vec<&str> =
+        recorded["pipeline"]["sets"].as_array().unwrap().iter().map(|s| s.as_str().unwrap()).collect();
+    assert_eq!(sets, ["start_s=0.4", "end_s=1.0", "batches=4", "cut_size_mm=10.5", "end_s=0.8"]);
+    // the last word on end_s is the variant's
+    let window = duckdb_rows(
+        &out.join(key),
+        "SELECT DISTINCT window_start_s, window_end_s FROM read_parquet('RUN/metrics/fates.parquet')",
+    );
+    assert_eq!(window, ["0.4 0.8"], "{window:?}");
+}
