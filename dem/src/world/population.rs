@@ -98,8 +98,11 @@ impl World {
     /// sub-spheres carry it); survivors keep their order, their contact histories follow them.
     /// Returns how many particles were removed.
     pub fn remove_ids(&mut self, ids: &[u64]) -> usize {
-        let set: std::collections::HashSet<u64> = ids.iter().copied().collect();
-        let keep: Vec<bool> = self.particles.id.iter().map(|i| !set.contains(i)).collect();
+        // a batch is a few ids against every particle: a sorted list's binary search is
+        // cheaper than hashing each particle's id
+        let mut sorted = ids.to_vec();
+        sorted.sort_unstable();
+        let keep: Vec<bool> = self.particles.id.iter().map(|i| sorted.binary_search(i).is_err()).collect();
         self.remove_where_mask(&keep)
     }
 
