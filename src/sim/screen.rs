@@ -238,7 +238,10 @@ impl Screen {
     }
 
     fn create(&mut self, world: &World, ledger: &mut Ledger, step: u64, t: f64, events: &mut Vec<Event>) {
-        if world.neighbor_builds() != self.membership_builds || step % APPLY_EVERY == 0 {
+        // made again at each neighbour build and after each batch of changes (which sets
+        // `membership_builds` to none): between the two no sphere moves more than
+        // INDEX_MOVE_M from where the cells saw it
+        if world.neighbor_builds() != self.membership_builds {
             self.refresh_box_membership(world);
         } else if self.cells_stale {
             self.index_box_cells(world);
