@@ -132,12 +132,6 @@ pub struct Screen {
     /// the build they were listed at (`u64::MAX`: none; every particle is judged).
     fate_candidates: Vec<u32>,
     candidates_build: u64,
-    /// Per world particle (by index): whether it cannot give a first-touch event any more
-    /// (touched, or not in the ledger), as of the neighbour build `touched_build`
-    /// (`u64::MAX`: not made yet). A bed's plate contacts are nearly all of particles that
-    /// touched long ago: the ledger is asked once per build, not once per contact and step.
-    touched: Vec<bool>,
-    touched_build: u64,
 }
 
 /// Where the plate of `deck` can be under `vibration`, for the ledger's judgement.
@@ -190,8 +184,6 @@ impl Screen {
             period_y_m: deck.periodic_across.then(|| deck.width_m()),
             fate_candidates: Vec::new(),
             candidates_build: u64::MAX,
-            touched: Vec::new(),
-            touched_build: u64::MAX,
         }
     }
 
@@ -301,7 +293,6 @@ impl Screen {
         // the ones joining now: both are made again
         self.membership_builds = u64::MAX;
         self.candidates_build = u64::MAX;
-        self.touched_build = u64::MAX;
         if !self.pending_remove.is_empty() {
             world.remove_ids(&self.pending_remove);
             for id in self.pending_remove.drain(..) {
@@ -372,20 +363,11 @@ impl Screen {
         let (ids, positions, velocities, body) = (p.ids(), p.positions(), p.velocities(), p.body_indices());
         // first touch of the plate (faces, aperture walls, rims; not the side or back walls); a
         // clump's event carries its centre of mass and velocity
-        let builds = world.neighbor_builds();
-        if self.touched_build != builds || self.touched.len() != ids.len() {
-            self.touched.clear();
-            self.touched.extend(ids.iter().map(|&id| ledger.record(id).is_none_or(|r| r.touched_s.is_some())));
-            self.touched_build = builds;
-        }
         for c in world.wall_contact_states() {
             if c.wall as usize != self.deck_wall || !Plate::is_plate_feature(c.feature) {
                 continue;
             }
             let i = c.particle as usize;
-            if std::mem::replace(&mut self.touched[i], true) {
-                continue;
-            }
             let (x, v) = match body[i] {
                 NO_BODY => (positions[i], velocities[i]),
                 k => (b.positions()[k as usize], b.velocities()[k as usize]),
@@ -402,6 +384,7 @@ impl Screen {
         // of changes, and the steps
         // in between judge only the others (a bed's spheres resting on the plate or flying
         // above it are nearly all of them). Bodies move by their centres: judged every step.
+        let builds = world.neighbor_builds();
         if world.bodies().is_empty() && self.candidates_build == builds {
             let candidates = std::mem::take(&mut self.fate_candidates);
             for &i in &candidates {
