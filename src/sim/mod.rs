@@ -634,12 +634,17 @@ impl<'a> Runner<'a> {
                 radii: Vec::new(),
             });
         }
+        let periodic = self.world.config().periodic;
         for k in 0..b.len() {
             // a clump's radius: its largest distance from the centre of mass to its surface
+            // (across periodic sides a sphere and its centre may lie a period apart: the
+            // nearest image)
             let radius = b
                 .members(k)
                 .iter()
-                .map(|&i| (p.positions()[i as usize] - b.positions()[k]).length() + p.radii()[i as usize])
+                .map(|&i| {
+                    periodic.min_image(p.positions()[i as usize] - b.positions()[k]).length() + p.radii()[i as usize]
+                })
                 .fold(0.0, f64::max);
             rows.push(Row {
                 id: b.ids()[k],

@@ -126,6 +126,43 @@ fn a_clump_screen_run_accounts_for_every_clump_once() {
     }
 }
 
+/// A clump across a strip's periodic sides: its spheres and its centre are wrapped into the
+/// period each on its own, so a sphere can sit a period (90 mm: 3 pitches of 30 mm) from its
+/// centre; the states still give the clump's bounding radius, one of the two templates' (11.0 and
+/// 16.5 mm at this sieve size, to 0.1 um: a turn keeps distances to 1e-15 m), not the period plus
+/// a radius. States every 10 ms
+/// over 1 s at 3 t/h: hundreds of clump samples, some within a bounding radius of a side
+/// (checked, so that the test can fail).
+#[test]
+fn a_clump_across_periodic_sides_keeps_its_radius_in_the_states() {
+    let dir = scratch("clump-periodic");
+    let text = std::fs::read_to_string(repo().join("tests/scenes/good/clump-screen.yaml"))
+        .unwrap()
+        .replace("../../../scenes/", &format!("{}/scenes/", repo().display()))
+        .replace("duration_s: 0.5", "duration_s: 1.0")
+        .replace("mass_rate_t_h: 1", "mass_rate_t_h: 3")
+        .replace(
+            "outputs:\n",
+            "fidelity: {strip_pitches: 3}\noutputs:\n  states: {interval_s: 0.01, columns: [size]}\n",
+        );
+    let (scene, run) = (dir.join("strip.yaml"), dir.join("run"));
+    std::fs::write(&scene, text).unwrap();
+    simulate(&scene, &run, "2");
+    let row = duckdb_rows(
+        &run,
+        "select count(*), count(distinct round(radius_m * 1e7)), max(radius_m), \
+         count(*) filter (where y_m < 0.0166 or y_m > 0.09 - 0.0166) \
+         from read_parquet('RUN/states/*.parquet') where size_class = 0",
+    )[0]
+    .split(' ')
+    .map(|v| v.parse::<f64>().unwrap())
+    .collect::<Vec<_>>();
+    assert!(row[0] >= 200.0, "{} clump samples: too few to test", row[0]);
+    assert!(row[3] >= 20.0, "{} clump samples near a periodic side: too few to test", row[3]);
+    assert_eq!(row[1], 2.0, "a clump's radius is one of its two templates' bounding radii");
+    assert!((row[2] - 0.016518).abs() < 1e-6, "the largest radius in the states is {} m", row[2]);
+}
+
 /// A feed box too small for the rate (a 35 mm cube at 20 t/h: about one 20 mm clump at a time)
 /// falls behind schedule: the run still completes, the manifest shows the streams behind and
 /// stderr warns, naming the class and template.
