@@ -24,3 +24,14 @@ knobs:
       templates: []
       spheres_3: [fidelity.max_clump_spheres=3]
       spheres_1: [fidelity.max_clump_spheres=1]
+  # The clumps' hold-up still creeps up at 6 s (4.62 kg at 3.5 s, 5.03 kg at 6 s: the outflow 4 %
+  # short of the feed) and the mean residence is about 1.9 s: no 6 s run can hold the detector's
+  # three residence times after its warm-up. The same runs analysed over [3.5, 6] s, the
+  # pipeline's balance tests judging that window (summary.json)
+  shape_from_3.5s:
+    doc: the shape knob's runs over the window [3.5, 6] s
+    reference: templates
+    levels:
+      templates: {pipeline_set: [window_start_s=3.5, window_end_s=6.0]}
+      spheres_3: {set: [fidelity.max_clump_spheres=3], pipeline_set: [window_start_s=3.5, window_end_s=6.0]}
+      spheres_1: {set: [fidelity.max_clump_spheres=1], pipeline_set: [window_start_s=3.5, window_end_s=6.0]}
