@@ -112,7 +112,7 @@ fn the_bundled_study_and_ladders_plan() {
         screenflow(&["study", "plan", "studies/surface.yaml", "--out", out.join("surface").to_str().unwrap()]);
     assert_eq!(surface.status.code(), Some(0), "{}", stderr(&surface));
     assert!(String::from_utf8_lossy(&surface.stdout).starts_with("12 runs (12 variants x 1 seed(s))"));
-    for (ladder, points) in [("error-vs-runtime", 27), ("error-vs-runtime-clumps", 3)] {
+    for (ladder, points) in [("error-vs-runtime", 27), ("error-vs-runtime-clumps", 6)] {
         let dir = out.join(ladder);
         let file = format!("studies/{ladder}.yaml");
         let report = screenflow(&["ladder", &file, "--out", dir.to_str().unwrap(), "--report-only", "--quiet"]);
