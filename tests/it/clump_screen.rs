@@ -31,6 +31,14 @@ fn count(counts: &[(String, i64)], key: &str) -> i64 {
     counts.iter().find(|(k, _)| k == key).map_or(0, |(_, v)| *v)
 }
 
+/// The small clump screen's scene text, its template paths made absolute (for a copy written
+/// elsewhere).
+fn clump_screen_text() -> String {
+    std::fs::read_to_string(repo().join("tests/scenes/good/clump-screen.yaml"))
+        .unwrap()
+        .replace("../../../scenes/", &format!("{}/scenes/", repo().display()))
+}
+
 fn simulate(scene: &Path, run: &Path, threads: &str) {
     let _ = std::fs::remove_dir_all(run);
     let out = screenflow(&[
@@ -136,9 +144,7 @@ fn a_clump_screen_run_accounts_for_every_clump_once() {
 #[test]
 fn a_clump_across_periodic_sides_keeps_its_radius_in_the_states() {
     let dir = scratch("clump-periodic");
-    let text = std::fs::read_to_string(repo().join("tests/scenes/good/clump-screen.yaml"))
-        .unwrap()
-        .replace("../../../scenes/", &format!("{}/scenes/", repo().display()))
+    let text = clump_screen_text()
         .replace("duration_s: 0.5", "duration_s: 1.0")
         .replace("mass_rate_t_h: 1", "mass_rate_t_h: 3")
         .replace(
@@ -169,9 +175,7 @@ fn a_clump_across_periodic_sides_keeps_its_radius_in_the_states() {
 #[test]
 fn a_feed_box_without_room_warns_and_reports_the_shortfall() {
     let dir = scratch("clump-crowded");
-    let text = std::fs::read_to_string(repo().join("tests/scenes/good/clump-screen.yaml"))
-        .unwrap()
-        .replace("../../../scenes/", &format!("{}/scenes/", repo().display()))
+    let text = clump_screen_text()
         .replace("duration_s: 0.5", "duration_s: 0.2")
         .replace("mass_rate_t_h: 1", "mass_rate_t_h: 20")
         .replace("x_mm: [10, 60]", "x_mm: [10, 45]")
@@ -201,9 +205,7 @@ fn a_feed_box_without_room_warns_and_reports_the_shortfall() {
 #[test]
 fn a_killed_clump_run_resumes_to_the_same_run() {
     let dir = scratch("clump-resume");
-    let text = std::fs::read_to_string(repo().join("tests/scenes/good/clump-screen.yaml"))
-        .unwrap()
-        .replace("../../../scenes/", &format!("{}/scenes/", repo().display()));
+    let text = clump_screen_text();
     let plain = dir.join("plain.yaml");
     std::fs::write(&plain, &text).unwrap();
     let checkpointed = dir.join("checkpointed.yaml");
