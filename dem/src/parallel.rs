@@ -60,6 +60,17 @@ pub(crate) fn for_each_body(n: usize, f: impl Fn(usize) + Sync) {
     }
 }
 
+/// The largest `f(k)` over the bodies `k < n`, chunked as [`for_each_body`] (a maximum is
+/// exact in any order: the same on any thread count); 0 for no body.
+pub(crate) fn max_over_bodies(n: usize, f: impl Fn(usize) -> f64 + Sync) -> f64 {
+    let chunk = |c: usize| (c * BODY_CHUNK..((c + 1) * BODY_CHUNK).min(n)).fold(0.0f64, |m, k| m.max(f(k)));
+    if rayon::current_num_threads() > 1 && n >= PAR_MIN_BODIES {
+        (0..n.div_ceil(BODY_CHUNK)).into_par_iter().map(chunk).reduce(|| 0.0, f64::max)
+    } else {
+        (0..n.div_ceil(BODY_CHUNK)).map(chunk).fold(0.0, f64::max)
+    }
+}
+
 /// How one force evaluation spreads its pair phases and its particle pass over threads.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum Schedule {

@@ -6,7 +6,7 @@
 //!    rigid bodies, which place their sub-spheres ([`crate::integrate::rigid_pass`]); the
 //!    largest displacement since the last neighbour build;
 //! 2. the neighbour rebuild if a particle moved more than its own half skin (skin/2, or more for
-//!    a sphere that was fast at the last build, see [`crate::neighbor::rebuild`]) or the
+//!    a sphere, free or a body's, that was fast at the last build, see [`crate::neighbor::rebuild`]) or the
 //!    particles changed
 //!    ([`crate::neighbor::rebuild`]; particles added or removed between steps keep the list:
 //!    `World::list_added`, `PairList::drop_removed`);
@@ -485,18 +485,24 @@ impl World {
         if self.bodies.is_empty() {
             return self.scratch[..nchunks].iter().fold(0.0f64, |m, s| m.max(s.max_d2));
         }
-        rigid_pass::initial_integrate(&mut self.bodies, &mut self.particles, dt, self.cfg.periodic);
-        let (x, xb) = (&self.particles.position, &self.nb.x_build);
-        if !(self.nb.valid && xb.len() == x.len()) {
+        let (xb, h) = (&self.nb.x_build, &self.nb.half_skin);
+        let valid = self.nb.valid && xb.len() == self.particles.len();
+        let from_build = valid.then_some((&xb[..], &h[..]));
+        let members_d2 =
+            rigid_pass::initial_integrate(&mut self.bodies, &mut self.particles, dt, self.cfg.periodic, from_build);
+        let x = &self.particles.position;
+        if !valid {
             return 0.0;
         }
-        // an exact maximum: the same on any thread count
-        let h2 = 0.25 * self.cfg.skin * self.cfg.skin;
-        let d2 = |(x, y): (&DVec3, &DVec3)| (*x - *y).length_squared() / h2;
+        if self.bodies.member.len() == x.len() {
+            return members_d2; // no free sphere
+        }
+        // the free spheres too, in a pass over all: an exact maximum, the same on any thread count
+        let d2 = |((x, y), h): ((&DVec3, &DVec3), &f64)| (*x - *y).length_squared() / (h * h);
         if rayon::current_num_threads() > 1 && x.len() >= PAR_MIN_PARTICLES {
-            x.par_iter().zip(xb).map(d2).reduce(|| 0.0, f64::max)
+            x.par_iter().zip(xb).zip(h).map(d2).reduce(|| 0.0, f64::max)
         } else {
-            x.iter().zip(xb).map(d2).fold(0.0, f64::max)
+            x.iter().zip(xb).zip(h).map(d2).fold(0.0, f64::max)
         }
     }
 

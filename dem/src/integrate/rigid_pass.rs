@@ -12,7 +12,7 @@ use glam::DVec3;
 use crate::body::BodySet;
 use crate::integrate::rigid_richardson::{self, RigidState};
 use crate::neighbor::Periodicity;
-use crate::parallel::{SendPtr, for_each_body};
+use crate::parallel::{SendPtr, for_each_body, max_over_bodies};
 use crate::particle::ParticleSet;
 
 /// Sums every body's sub-sphere forces and torques, adds gravity `g` on its mass; with `kick`,
@@ -76,8 +76,17 @@ pub(crate) fn sum_forces(bodies: &mut BodySet, p: &mut ParticleSet, dt: f64, g: 
 
 /// The first half of a body step (after the particle drift, which leaves sub-spheres to their
 /// bodies) and the sub-sphere poses from it. In a periodic world a sub-sphere stays in the
-/// periodic image it is in (it is wrapped on its own at rebuilds).
-pub(crate) fn initial_integrate(bodies: &mut BodySet, p: &mut ParticleSet, dt: f64, per: Periodicity) {
+/// periodic image it is in (it is wrapped on its own at rebuilds). With `x_build` (the
+/// positions at the last neighbour build and the own half skins), returns the largest squared
+/// displacement of a sub-sphere from it in units of its half skin (0 without), measured as
+/// the sub-spheres are placed instead of in a pass of its own.
+pub(crate) fn initial_integrate(
+    bodies: &mut BodySet,
+    p: &mut ParticleSet,
+    dt: f64,
+    per: Periodicity,
+    x_build: Option<(&[DVec3], &[f64])>,
+) -> f64 {
     let periodic = per.x.is_some() || per.y.is_some();
     let BodySet {
         member_start,
@@ -108,7 +117,7 @@ pub(crate) fn initial_integrate(bodies: &mut BodySet, p: &mut ParticleSet, dt: f
     );
     let (member_start, member, offset, force, torque, inv_mass, inv_inertia) =
         (&*member_start, &*member, &*offset, &*force, &*torque, &*inv_mass, &*inv_inertia);
-    for_each_body(inv_mass.len(), |k| unsafe {
+    max_over_bodies(inv_mass.len(), |k| unsafe {
         let mut st = RigidState {
             x: *bx.get().add(k),
             v: *bv.get().add(k),
@@ -123,6 +132,7 @@ pub(crate) fn initial_integrate(bodies: &mut BodySet, p: &mut ParticleSet, dt: f
         *bw.get().add(k) = st.omega;
         *bq.get().add(k) = st.q;
         let a = rigid_richardson::rotation(st.q);
+        let mut max_d2 = 0.0f64;
         for m in member_start[k] as usize..member_start[k + 1] as usize {
             let i = member[m] as usize;
             let r = a * offset[m];
@@ -132,6 +142,10 @@ pub(crate) fn initial_integrate(bodies: &mut BodySet, p: &mut ParticleSet, dt: f
             *xi = if periodic { *xi + per.min_image(x - *xi) } else { x };
             *pv.get().add(i) = st.v + st.omega.cross(r);
             *pw.get().add(i) = st.omega;
+            if let Some((xb, h)) = x_build {
+                max_d2 = max_d2.max((*xi - xb[i]).length_squared() / (h[i] * h[i]));
+            }
         }
-    });
+        max_d2
+    })
 }

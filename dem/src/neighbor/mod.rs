@@ -5,7 +5,7 @@
 //!
 //! * Each particle has its own half skin h_i, set at the build from its speed then: skin/2,
 //!   or up to the skin for one fast enough to cross skin/2 in fewer than 60 steps (a body's
-//!   spheres keep skin/2). A pair (i, j) is listed when `|x_i − x_j| < R_i + R_j + h_i + h_j`;
+//!   sphere by its own velocity, the body's and the turning's). A pair (i, j) is listed when `|x_i − x_j| < R_i + R_j + h_i + h_j`;
 //!   the list is rebuilt when any particle has moved more than its h_i since the last build
 //!   (then no pair can come into contact unlisted: the gap shrank by at most h_i + h_j). The
 //!   few fast spheres of a screen (thrown, falling) list a little farther instead of making
@@ -91,13 +91,15 @@ impl Periodicity {
     /// Minimum-image difference `a − b`.
     #[inline]
     pub fn min_image(&self, mut d: DVec3) -> DVec3 {
+        // Most differences are well inside a period, where the image is the difference itself
+        // (the same bits: d − l·0 = d): that test spares the division and `round`, a call into
+        // the C library on x86-64 without SSE4.1 (a tenth of the clump bodies' pass).
+        let fold = |d: f64, l: f64| if d.abs() < 0.25 * l { d } else { d - l * (d / l).round() };
         if let Some((lo, hi)) = self.x {
-            let l = hi - lo;
-            d.x -= l * (d.x / l).round();
+            d.x = fold(d.x, hi - lo);
         }
         if let Some((lo, hi)) = self.y {
-            let l = hi - lo;
-            d.y -= l * (d.y / l).round();
+            d.y = fold(d.y, hi - lo);
         }
         d
     }

@@ -105,9 +105,9 @@ impl PairList {
     ///
     /// Without bodies, every particle searches `grid` (binned over the particles). With
     /// bodies, the coarse pass runs over units, each body (its bounding sphere: the largest
-    /// `|offset| + r` of its members) and each free sphere, in a grid of their own; only the
+    /// `|offset| + reach` of its members) and each free sphere, in a grid of their own; only the
     /// members of two units whose bounding spheres come within the skin are tested. That
-    /// misses no pair: two members within `r_i + r_j + skin` have centres within
+    /// misses no pair: two members within `reach_i + reach_j + skin` have centres within
     /// `R_u + R_v + skin` (triangle inequality), and a body is binned once instead of once
     /// per sub-sphere, with no same-body candidates to reject.
     pub fn build(
@@ -194,7 +194,7 @@ impl PairList {
                             }
                             let code = ((sx + 1) + 3 * (sy + 1)) as u8;
                             let d = inp.pos[p] - inp.pos[q] + shifts[code as usize];
-                            let cut = inp.radius[p] + inp.radius[q] + skin;
+                            let cut = inp.reach[p] + inp.reach[q] + skin;
                             if d.length_squared() < cut * cut {
                                 out.push(Self::pair(inp, p, q, code));
                             }
@@ -247,8 +247,10 @@ impl PairList {
     /// particles' own being where they were added (with half the skin as their own). So the
     /// list stays complete until the next rebuild by the usual argument (no particle moves
     /// more than its own half skin from its build position). A
-    /// brute-force search (a few particles at a time, between rebuilds). Spheres of one body
-    /// (`body`, [`NO_BODY`] for a free sphere) are never paired.
+    /// brute-force search (a few particles at a time, between rebuilds) over the earlier
+    /// particles with an image in the new ones' bounding box grown by the largest cut (the
+    /// feed box is far from most of the bed: those are few). Spheres of one body (`body`,
+    /// [`NO_BODY`] for a free sphere) are never paired.
     pub fn add_to_far_group(
         &mut self,
         inp: &BuildInput<'_>,
@@ -262,9 +264,27 @@ impl PairList {
         let codes: Vec<u8> = span(per.y.is_some())
             .flat_map(|sy| span(per.x.is_some()).map(move |sx| ((sx + 1) + 3 * (sy + 1)) as u8))
             .collect();
-        for p in new {
+        if new.is_empty() {
+            return;
+        }
+        // The earlier particles with an image that may come within a cut of a new one, in
+        // index order (the pairs are listed in the order of a search over all).
+        let (mut lo, mut hi, mut r_new) = (DVec3::INFINITY, DVec3::NEG_INFINITY, 0.0f64);
+        for p in new.clone() {
+            (lo, hi, r_new) = (lo.min(inp.pos[p]), hi.max(inp.pos[p]), r_new.max(inp.reach[p]));
+        }
+        let near: Vec<usize> = (0..new.start)
+            .filter(|&q| {
+                let m = DVec3::splat((r_new + inp.reach[q] + skin) * (1.0 + 1e-9));
+                codes.iter().any(|&code| {
+                    let image = inp.pos[q] - shifts[code as usize];
+                    image.cmpgt(lo - m).all() && image.cmplt(hi + m).all()
+                })
+            })
+            .collect();
+        for p in new.clone() {
             let (xp, rp) = (inp.pos[p], inp.reach[p]);
-            for q in 0..p {
+            for q in near.iter().copied().chain(new.start..p) {
                 if body[p] != NO_BODY && body[p] == body[q] {
                     continue;
                 }

@@ -38,6 +38,13 @@ pub(crate) fn reach_of(radius: f64, h: f64, skin: f64) -> f64 {
     radius + (h - 0.5 * skin)
 }
 
+/// The largest bounding radius of a search unit: a free sphere's radius, a body's largest
+/// `|arm| + r` over its members.
+fn bounding_radius_max(p: &ParticleSet, b: &BodySet) -> f64 {
+    let free = p.radius.iter().zip(&p.body).filter(|&(_, &k)| k == NO_BODY).fold(0.0f64, |m, (&r, _)| m.max(r));
+    b.member.iter().zip(&b.arm).fold(free, |m, (&i, a)| m.max(a.length() + p.radius[i as usize]))
+}
+
 /// The neighbour state of a world: the list and what it was built from.
 #[derive(Default)]
 pub(crate) struct Neighbors {
@@ -99,32 +106,34 @@ impl Neighbors {
         };
         nb.blocks = Blocks::plan(&particles.position, 2.0 * r_typ + skin, &per);
         let has_bodies = !bodies.is_empty();
-        // A sphere's own half skin from its speed: at least half the skin, at most the skin.
+        // A sphere's own half skin from its speed at the build (a sub-sphere's: its body's
+        // velocity at it, which the turning adds to): at least half the skin, at most the skin.
         // The few fast spheres (thrown, falling) list a little farther instead of making every
-        // sphere rebuild every few dozen steps. Bodies keep half the skin. Across a periodic
-        // axis of length L a pair's reach stays under L / 2 (one image of it within reach),
-        // which the world's box promises for half skins of skin / 2 (L >= 2 (2 R_max + skin)).
+        // sphere rebuild every few dozen steps. Across a periodic axis of length L a pair's reach
+        // stays under L / 2 (one image of it within reach), which the world's box promises for
+        // half skins of skin / 2 (L >= 2 (2 R_max + skin), R_max the largest sphere or body's
+        // bounding radius).
         nb.half_skin.clear();
         let h0 = 0.5 * skin;
-        if has_bodies {
-            nb.half_skin.resize(n, h0);
+        let r_max = if has_bodies {
+            bounding_radius_max(particles, bodies)
         } else {
-            let r_max = particles.radius.iter().fold(0.0f64, |m, &r| m.max(r));
-            let h_max = [per.x, per.y]
-                .into_iter()
-                .flatten()
-                .fold(skin, |h, (lo, hi)| h.min(0.25 * (hi - lo) - r_max - 1e-9 * (hi - lo)))
-                .max(h0);
-            let fast = |v: &DVec3| (v.length() * s.dt * SKIN_STEPS).clamp(h0, h_max);
-            nb.half_skin.extend(particles.velocity.iter().map(fast));
-        }
+            particles.radius.iter().fold(0.0f64, |m, &r| m.max(r))
+        };
+        let h_max = [per.x, per.y]
+            .into_iter()
+            .flatten()
+            .fold(skin, |h, (lo, hi)| h.min(0.25 * (hi - lo) - r_max - 1e-9 * (hi - lo)))
+            .max(h0);
+        let fast = |v: &DVec3| (v.length() * s.dt * SKIN_STEPS).clamp(h0, h_max);
+        nb.half_skin.extend(particles.velocity.iter().map(fast));
         nb.reach.clear();
         nb.reach.extend(particles.radius.iter().zip(&nb.half_skin).map(|(&r, &h)| reach_of(r, h, skin)));
         if has_bodies {
             let (p, b) = (&particles, &bodies);
             let from = BodyUnits {
                 pos: &p.position,
-                radius: &p.radius,
+                reach: &nb.reach,
                 body_of: &p.body,
                 centre: &b.position,
                 member_start: &b.member_start,

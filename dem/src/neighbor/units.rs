@@ -12,8 +12,9 @@ use crate::body::NO_BODY;
 pub struct BodyUnits<'a> {
     /// Positions of the particles (wrapped).
     pub pos: &'a [DVec3],
-    /// Radii of the particles.
-    pub radius: &'a [f64],
+    /// What each particle's radius counts for in the pair list's cut: the radius and what its
+    /// own half skin adds (`reach_of`).
+    pub reach: &'a [f64],
     /// Body of each particle ([`NO_BODY`] for a free sphere).
     pub body_of: &'a [u32],
     /// Centre of mass of each body (wrapped).
@@ -32,7 +33,8 @@ pub struct BodyUnits<'a> {
 pub struct Units {
     /// Centre of each unit's bounding sphere (a body's centre of mass).
     pub(crate) centre: Vec<DVec3>,
-    /// Bounding radius: the largest `|arm| + r` of the members.
+    /// Bounding radius: the largest `|arm| + reach` of the members (reach: the radius and what
+    /// the member's own half skin adds, see `Neighbors::reach`).
     pub(crate) radius: Vec<f64>,
     /// Members of unit u: `member[start[u]..start[u + 1]]`.
     pub(crate) start: Vec<u32>,
@@ -65,7 +67,7 @@ impl Units {
         for (i, &body) in b.body_of.iter().enumerate() {
             if body == NO_BODY {
                 self.centre.push(b.pos[i]);
-                self.radius.push(b.radius[i]);
+                self.radius.push(b.reach[i]);
                 self.member.push(i as u32);
                 self.image.push([0, 0]);
                 self.start.push(self.member.len() as u32);
@@ -76,7 +78,7 @@ impl Units {
             for m in b.member_start[k] as usize..b.member_start[k + 1] as usize {
                 let i = b.member[m] as usize;
                 let arm = b.arm[m];
-                r = r.max(arm.length() + b.radius[i]);
+                r = r.max(arm.length() + b.reach[i]);
                 self.member.push(i as u32);
                 self.image.push(image(b.pos[i], c + arm));
             }

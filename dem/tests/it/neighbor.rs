@@ -492,3 +492,72 @@ fn own_skins_never_miss_a_contact_between_rebuilds() {
     let builds = w.neighbor_builds();
     assert!(builds <= 35, "{builds} builds in 800 steps");
 }
+
+/// The same for bodies: a body's spheres take their own half skins from their speed at the
+/// build (the body's velocity and the turning's), and no contact goes unlisted. A loose gas of
+/// 125 clumps (three spheres of 0.7 mm on arms of 1 mm) without gravity in a periodic box, most
+/// at 0.05 m/s, two in five at 3 m/s and turning at 1,000 rad/s (1 m/s more at the arm's end),
+/// 800 steps of 5 us (780 touching pair-steps); at every step every touching sphere pair of two
+/// bodies is listed. A shared half skin of 0.25 mm is crossed at 3 to 4 m/s in 12 to 17 steps
+/// (62 rebuilds in 800 steps when bodies kept it); with their own, sized for 60 steps up to the
+/// 0.5 mm skin, in 25 to 33 (32 rebuilds).
+#[test]
+fn bodies_own_skins_never_miss_a_contact_between_rebuilds() {
+    let mut rng = Rng(13);
+    let (lx, ly) = (0.03, 0.03);
+    let mut c = cfg(5e-6, DVec3::ZERO);
+    c.periodic = Periodicity { x: Some((0.0, lx)), y: Some((0.0, ly)) };
+    c.skin = 0.5e-3;
+    let mut w = World::new(c, table1(material(E_STUDY, NU_STUDY, RHO), 0.3, 0.5, 0.0));
+    let (r, arm) = (0.7e-3, 1.0e-3);
+    let mass = 3.0 * sphere_mass(r, RHO);
+    for id in 0..125u64 {
+        // on a lattice of 6 mm (bounding spheres of 3.4 mm: no overlap at the start)
+        let (i, j, k) = (id % 5, (id / 5) % 5, id / 25);
+        let jitter = DVec3::new(rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5) * 1e-3;
+        let x = DVec3::new(0.003 + 0.006 * i as f64, 0.003 + 0.006 * j as f64, 0.003 + 0.006 * k as f64) + jitter;
+        let dir = DVec3::new(rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5).normalize();
+        let fast = id % 5 == 3 || id % 5 == 1;
+        let axis = DVec3::new(rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5).normalize();
+        w.add_body(BodyInit {
+            id: id + 1,
+            position: x,
+            velocity: dir * if fast { 3.0 } else { 0.05 },
+            omega: if fast { axis * 1000.0 } else { DVec3::ZERO },
+            orientation: DQuat::from_axis_angle(axis, 6.0 * rng.next()),
+            mass,
+            inertia: DVec3::splat(mass * (2.0 / 3.0 * arm * arm + 0.4 * r * r)),
+            spheres: (0..3)
+                .map(|s| {
+                    let a = std::f64::consts::TAU * s as f64 / 3.0;
+                    (DVec3::new(a.cos(), a.sin(), 0.0) * arm, r)
+                })
+                .collect(),
+            material: 0,
+        });
+    }
+    let per = w.config().periodic;
+    let mut touching_seen = 0;
+    for _ in 0..800 {
+        w.step();
+        let p = w.particles();
+        let body = p.body_indices();
+        let listed: std::collections::HashSet<(u64, u64)> = w.listed_pair_ids().into_iter().collect();
+        for i in 0..p.len() {
+            for j in i + 1..p.len() {
+                if body[i] == body[j] {
+                    continue;
+                }
+                let d = per.min_image(p.positions()[i] - p.positions()[j]);
+                if d.length() < p.radii()[i] + p.radii()[j] {
+                    let (a, b) = (p.ids()[i].min(p.ids()[j]), p.ids()[i].max(p.ids()[j]));
+                    assert!(listed.contains(&(a, b)), "step {}: touching pair {a}, {b} not listed", w.step_count());
+                    touching_seen += 1;
+                }
+            }
+        }
+    }
+    assert!(touching_seen > 100, "too few contacts to test: {touching_seen}");
+    let builds = w.neighbor_builds();
+    assert!(builds <= 40, "{builds} builds in 800 steps");
+}
