@@ -440,6 +440,8 @@ impl World {
         let half_skin = &self.nb.half_skin;
         // with bodies, the displacement is measured after the body pass has placed the sub-spheres
         let valid = self.nb.valid && x_build.len() == p.position.len() && self.bodies.is_empty();
+        // the body pass places every sub-sphere: without free spheres there is nothing to drift
+        let drift = self.bodies.member.len() < p.position.len();
         let drift_chunk = |c: usize,
                            pos: &mut [DVec3],
                            vel: &mut [DVec3],
@@ -450,8 +452,10 @@ impl World {
             let s = c * PCHUNK;
             let e = s + pos.len();
             let xb = if valid { Some((&x_build[s..e], &half_skin[s..e])) } else { None };
-            sc.max_d2 =
-                velocity_verlet::initial_integrate(dt, pos, vel, om, f, t, &inv_mass[s..e], &inv_inertia[s..e], xb);
+            if drift {
+                sc.max_d2 =
+                    velocity_verlet::initial_integrate(dt, pos, vel, om, f, t, &inv_mass[s..e], &inv_inertia[s..e], xb);
+            }
             // forces are used up: zero them here (in parallel) for the next evaluation
             f.fill(DVec3::ZERO);
             t.fill(DVec3::ZERO);

@@ -76,7 +76,7 @@ pub(crate) fn sum_forces(bodies: &mut BodySet, p: &mut ParticleSet, dt: f64, g: 
 
 /// The first half of a body step (after the particle drift, which leaves sub-spheres to their
 /// bodies) and the sub-sphere poses from it. In a periodic world a sub-sphere stays in the
-/// periodic image it is in (it is wrapped on its own at rebuilds). With `x_build` (the
+/// periodic image it was in (it is wrapped on its own at rebuilds). With `x_build` (the
 /// positions at the last neighbour build and the own half skins), returns the largest squared
 /// displacement of a sub-sphere from it in units of its half skin (0 without), measured as
 /// the sub-spheres are placed instead of in a pass of its own.
@@ -139,7 +139,7 @@ pub(crate) fn initial_integrate(
             *barm.get().add(m) = r;
             let x = st.x + r;
             let xi = px.get().add(i);
-            *xi = if periodic { *xi + per.min_image(x - *xi) } else { x };
+            *xi = if periodic { x + per.image_of(*xi - x) } else { x };
             *pv.get().add(i) = st.v + st.omega.cross(r);
             *pw.get().add(i) = st.omega;
             if let Some((xb, h)) = x_build {

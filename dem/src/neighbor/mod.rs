@@ -88,19 +88,30 @@ impl Periodicity {
         p
     }
 
+    /// The shift `k L` of periodic image `k` (x, y; 0 along an axis that is not periodic).
+    #[inline]
+    pub fn image_shift(&self, k: [i8; 2]) -> DVec3 {
+        let len = |axis: Option<(f64, f64)>| axis.map_or(0.0, |(lo, hi)| hi - lo);
+        DVec3::new(f64::from(k[0]) * len(self.x), f64::from(k[1]) * len(self.y), 0.0)
+    }
+
     /// Minimum-image difference `a − b`.
     #[inline]
-    pub fn min_image(&self, mut d: DVec3) -> DVec3 {
-        // Most differences are well inside a period, where the image is the difference itself
-        // (the same bits: d − l·0 = d): that test spares the division and `round`, a call into
-        // the C library on x86-64 without SSE4.1 (a tenth of the clump bodies' pass).
-        let fold = |d: f64, l: f64| if d.abs() < 0.25 * l { d } else { d - l * (d / l).round() };
-        if let Some((lo, hi)) = self.x {
-            d.x = fold(d.x, hi - lo);
-        }
-        if let Some((lo, hi)) = self.y {
-            d.y = fold(d.y, hi - lo);
-        }
-        d
+    pub fn min_image(&self, d: DVec3) -> DVec3 {
+        d - self.image_of(d)
+    }
+
+    /// The period multiple `k L` nearest to the difference `d` (x, y; 0 along an axis that is
+    /// not periodic): `d − image_of(d)` is the minimum image.
+    #[inline]
+    pub fn image_of(&self, d: DVec3) -> DVec3 {
+        // Most differences are well inside a period, where the multiple is 0 (the same bits
+        // as d − l·round(d / l)): that test spares the division and `round`, a call into the
+        // C library on x86-64 without SSE4.1 (a tenth of the clump bodies' pass).
+        let k = |d: f64, axis: Option<(f64, f64)>| match axis {
+            Some((lo, hi)) if d.abs() >= 0.25 * (hi - lo) => (hi - lo) * (d / (hi - lo)).round(),
+            _ => 0.0,
+        };
+        DVec3::new(k(d.x, self.x), k(d.y, self.y), 0.0)
     }
 }

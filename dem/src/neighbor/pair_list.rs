@@ -172,19 +172,37 @@ impl PairList {
         self.chunk_out.par_iter_mut().enumerate().for_each(|(ci, out)| {
             out.clear();
             let end = ((ci + 1) * BUILD_CHUNK).min(n);
+            let mut near_a: Vec<usize> = Vec::new();
             for a in ci * BUILD_CHUNK..end {
                 let (xa, ra) = (u.centre[a], u.radius[a]);
                 let (sa, ea) = (u.start[a] as usize, u.start[a + 1] as usize);
                 grid.for_candidates(a, xa, ra, skin, |b, code| {
                     // each image of unit b near a is visited once: so is each member pair image
-                    let cut = ra + u.radius[b] + skin;
-                    if (xa - u.centre[b] + shifts[code as usize]).length_squared() >= cut * cut {
+                    let rb = u.radius[b];
+                    let cut = ra + rb + skin;
+                    let sep = xa - u.centre[b] + shifts[code as usize];
+                    if sep.length_squared() >= cut * cut {
+                        return;
+                    }
+                    // Only a member within reach of the other unit's bounding sphere can be in a
+                    // pair (triangle inequality; a margin for the rounding of its place): the
+                    // rest are passed over, and the pairs come in the order of the full search.
+                    let near = |m: usize, r_other: f64, d: DVec3| {
+                        let c = (inp.reach[u.member[m] as usize] + r_other + skin) * (1.0 + 1e-9) + 1e-12;
+                        d.length_squared() < c * c
+                    };
+                    near_a.clear();
+                    near_a.extend((sa..ea).filter(|&mp| near(mp, rb, u.rel[mp] + sep)));
+                    if near_a.is_empty() {
                         return;
                     }
                     let (gx, gy) = ((code % 3) as i8 - 1, (code / 3) as i8 - 1);
                     for mq in u.start[b] as usize..u.start[b + 1] as usize {
+                        if !near(mq, ra, u.rel[mq] - sep) {
+                            continue;
+                        }
                         let q = u.member[mq] as usize;
-                        for mp in sa..ea {
+                        for &mp in near_a.iter() {
                             let p = u.member[mp] as usize;
                             // x_p − x_q + s L is this image's separation for s = g − k_p + k_q
                             let sx = gx - u.image[mp][0] + u.image[mq][0];

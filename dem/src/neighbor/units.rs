@@ -43,6 +43,8 @@ pub struct Units {
     /// Periodic image each member is in relative to its unit's centre: members are wrapped into
     /// the box one by one, so a member sits at centre + arm + k L (k per periodic axis x, y).
     pub(crate) image: Vec<[i8; 2]>,
+    /// Each member's place relative to its unit's centre, its image taken off: x − centre − k L.
+    pub(crate) rel: Vec<DVec3>,
     /// The units binned (cell order indexes units).
     pub(crate) grid: MultiLevelGrid,
     perm: Vec<u32>,
@@ -63,6 +65,7 @@ impl Units {
         self.start.clear();
         self.member.clear();
         self.image.clear();
+        self.rel.clear();
         self.start.push(0);
         for (i, &body) in b.body_of.iter().enumerate() {
             if body == NO_BODY {
@@ -70,6 +73,7 @@ impl Units {
                 self.radius.push(b.reach[i]);
                 self.member.push(i as u32);
                 self.image.push([0, 0]);
+                self.rel.push(DVec3::ZERO);
                 self.start.push(self.member.len() as u32);
             }
         }
@@ -79,8 +83,10 @@ impl Units {
                 let i = b.member[m] as usize;
                 let arm = b.arm[m];
                 r = r.max(arm.length() + b.reach[i]);
+                let k = image(b.pos[i], c + arm);
                 self.member.push(i as u32);
-                self.image.push(image(b.pos[i], c + arm));
+                self.image.push(k);
+                self.rel.push(b.pos[i] - c - per.image_shift(k));
             }
             self.centre.push(c);
             self.radius.push(r);
