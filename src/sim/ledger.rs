@@ -25,7 +25,7 @@
 //! A particle resting on the plate therefore never passes, whatever the plate's thickness: its
 //! centre is at least `r` minus the overlap above the top face, wherever the plate is.
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap;
 
 use dem::DVec3;
 
@@ -144,7 +144,9 @@ impl DeckReach {
 /// The records, the judgement and the balance of a run.
 #[derive(Debug, Default)]
 pub struct Ledger {
-    records: HashMap<u64, Record>,
+    /// By id, with a fast hash for integer keys: a record is looked up for every plate contact
+    /// and every particle near a fate, each step.
+    records: FxHashMap<u64, Record>,
     pub balance: MassBalance,
     class_count: usize,
     reach: Option<DeckReach>,
@@ -156,7 +158,7 @@ impl Ledger {
     /// A ledger for `class_count` size classes; `reach` for a scene with a deck (fates are judged).
     pub fn new(class_count: usize, reach: Option<DeckReach>) -> Ledger {
         Ledger {
-            records: HashMap::new(),
+            records: FxHashMap::default(),
             balance: MassBalance::default(),
             class_count: class_count.max(1),
             reach,
@@ -325,7 +327,7 @@ impl Ledger {
     /// Restores what [`Ledger::save`] wrote into a ledger made from the same scene.
     pub fn restore(&mut self, d: &mut Decoder) -> Result<(), DecodeError> {
         let n = d.len(8 + 2 + 5 * 8 + 2)?;
-        self.records = HashMap::with_capacity(n);
+        self.records = FxHashMap::with_capacity_and_hasher(n, Default::default());
         for _ in 0..n {
             let id = d.u64()?;
             let (class, size_mm, mass_kg, reach_m, fed_s) = (d.u16()?, d.f64()?, d.f64()?, d.f64()?, d.f64()?);
