@@ -132,6 +132,10 @@ pub struct Screen {
     /// the build they were listed at (`u64::MAX`: none; every particle is judged).
     fate_candidates: Vec<u32>,
     candidates_build: u64,
+    /// The same for the bodies (indices, valid as long as the spheres'), with every body's
+    /// centre then: a body is judged again once any centre has moved two skins from it.
+    body_candidates: Vec<u32>,
+    body_centres_m: Vec<DVec3>,
 }
 
 /// Where the plate of `deck` can be under `vibration`, for the ledger's judgement.
@@ -184,6 +188,8 @@ impl Screen {
             period_y_m: deck.periodic_across.then(|| deck.width_m()),
             fate_candidates: Vec::new(),
             candidates_build: u64::MAX,
+            body_candidates: Vec::new(),
+            body_centres_m: Vec::new(),
         }
     }
 
@@ -381,30 +387,54 @@ impl Screen {
         // Until the next neighbour build every sphere stays within its own half skin (at most the
         // skin) of where that build saw it, so within two skins of where it is now: one whose
         // judgement cannot change within two skins cannot change before the next build or batch
-        // of changes, and the steps
-        // in between judge only the others (a bed's spheres resting on the plate or flying
-        // above it are nearly all of them). Bodies move by their centres: judged every step.
+        // of changes, and the steps in between judge only the others (a bed's particles resting
+        // on the plate or flying above it are nearly all of them). A body's centre has no such
+        // bound: the candidates hold while every centre is within two skins of where they were
+        // listed.
+        let margin_m = 2.0 * world.config().skin * (1.0 + 1e-9) + 1e-9;
         let builds = world.neighbor_builds();
-        if world.bodies().is_empty() && self.candidates_build == builds {
-            let candidates = std::mem::take(&mut self.fate_candidates);
-            for &i in &candidates {
+        let centres = b.positions();
+        let bodies_near = || {
+            self.body_centres_m.len() == centres.len()
+                && centres.iter().zip(&self.body_centres_m).all(|(c, c0)| c.distance_squared(*c0) < margin_m * margin_m)
+        };
+        if self.candidates_build == builds && bodies_near() {
+            let (spheres, bodies) =
+                (std::mem::take(&mut self.fate_candidates), std::mem::take(&mut self.body_candidates));
+            for &i in &spheres {
                 let i = i as usize;
                 self.judge(ledger, t, ids[i], positions[i], velocities[i], plate_now, events);
             }
-            self.fate_candidates = candidates;
+            for &k in &bodies {
+                let k = k as usize;
+                self.judge(ledger, t, b.ids()[k], centres[k], b.velocities()[k], plate_now, events);
+            }
+            (self.fate_candidates, self.body_candidates) = (spheres, bodies);
             return;
         }
-        let spheres_only = world.bodies().is_empty();
-        let reach = ledger.reach().filter(|_| spheres_only);
-        let margin_m = 2.0 * world.config().skin * (1.0 + 1e-9) + 1e-9;
+        let reach = ledger.reach();
+        let frame = self.frame;
+        let may_change = |x: DVec3| reach.is_some_and(|k| k.may_change_within(frame.to_deck(x), margin_m));
         self.fate_candidates.clear();
-        for (i, (id, x, v)) in particles_of(world).enumerate() {
-            if reach.is_some_and(|k| k.may_change_within(self.frame.to_deck(x), margin_m)) {
+        self.body_candidates.clear();
+        for i in 0..p.len() {
+            if body[i] != NO_BODY {
+                continue;
+            }
+            if may_change(positions[i]) {
                 self.fate_candidates.push(i as u32);
             }
-            self.judge(ledger, t, id, x, v, plate_now, events);
+            self.judge(ledger, t, ids[i], positions[i], velocities[i], plate_now, events);
         }
-        self.candidates_build = if spheres_only { builds } else { u64::MAX };
+        for k in 0..b.len() {
+            if may_change(centres[k]) {
+                self.body_candidates.push(k as u32);
+            }
+            self.judge(ledger, t, b.ids()[k], centres[k], b.velocities()[k], plate_now, events);
+        }
+        self.body_centres_m.clear();
+        self.body_centres_m.extend_from_slice(centres);
+        self.candidates_build = builds;
     }
 
     /// Judges one particle (world centre `x`, velocity `v`) against the plate where it is now.
