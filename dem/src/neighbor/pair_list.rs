@@ -285,6 +285,11 @@ impl PairList {
         if new.is_empty() {
             return;
         }
+        if new.len() == 1 {
+            // one particle: the box test would cost what the search does
+            self.list_new(inp, new.start, 0..new.start, &codes, &shifts, skin, body);
+            return;
+        }
         // The earlier particles with an image that may come within a cut of a new one, in
         // index order (the pairs are listed in the order of a search over all).
         let (mut lo, mut hi, mut r_new) = (DVec3::INFINITY, DVec3::NEG_INFINITY, 0.0f64);
@@ -301,23 +306,39 @@ impl PairList {
             })
             .collect();
         for p in new.clone() {
-            let (xp, rp) = (inp.pos[p], inp.reach[p]);
-            for q in near.iter().copied().chain(new.start..p) {
-                if body[p] != NO_BODY && body[p] == body[q] {
-                    continue;
-                }
-                for &code in &codes {
-                    let d = xp - inp.pos[q] + shifts[code as usize];
-                    let cut = rp + inp.reach[q] + skin;
-                    if d.length_squared() < cut * cut {
-                        let (pair, c) = Self::pair(inp, p, q, code);
-                        self.pairs.push(pair);
-                        self.consts.push(c);
-                        self.shear.push(DVec3::ZERO);
-                        self.roll.push(DVec3::ZERO);
-                        self.has_hist.push(0);
-                        *self.group_start.last_mut().expect("a built list has its groups") += 1;
-                    }
+            self.list_new(inp, p, near.iter().copied().chain(new.start..p), &codes, &shifts, skin, body);
+        }
+    }
+
+    /// Lists the pairs of new particle `p` with the particles `earlier` (the far group's end).
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn list_new(
+        &mut self,
+        inp: &BuildInput<'_>,
+        p: usize,
+        earlier: impl Iterator<Item = usize>,
+        codes: &[u8],
+        shifts: &[DVec3; 9],
+        skin: f64,
+        body: &[u32],
+    ) {
+        let (xp, rp) = (inp.pos[p], inp.reach[p]);
+        for q in earlier {
+            if body[p] != NO_BODY && body[p] == body[q] {
+                continue;
+            }
+            for &code in codes {
+                let d = xp - inp.pos[q] + shifts[code as usize];
+                let cut = rp + inp.reach[q] + skin;
+                if d.length_squared() < cut * cut {
+                    let (pair, c) = Self::pair(inp, p, q, code);
+                    self.pairs.push(pair);
+                    self.consts.push(c);
+                    self.shear.push(DVec3::ZERO);
+                    self.roll.push(DVec3::ZERO);
+                    self.has_hist.push(0);
+                    *self.group_start.last_mut().expect("a built list has its groups") += 1;
                 }
             }
         }
