@@ -20,10 +20,7 @@ impl Rng {
 fn pair_list_finds_every_contact_at_ten_to_one() {
     let mut rng = Rng(42);
     let (lx, ly) = (0.1, 0.08);
-    let mut c = cfg(1e-6, DVec3::ZERO);
-    c.periodic = Periodicity { x: Some((0.0, lx)), y: Some((0.0, ly)) };
-    c.skin = 0.3e-3;
-    let mut w = World::new(c, table1(material(E_STUDY, NU_STUDY, RHO), 0.3, 0.5, 0.0));
+    let mut w = gas_box(lx, ly, 1e-6, 0.3e-3);
     let mut ps = Vec::new();
     for id in 0..3000u64 {
         let r = if id % 50 == 0 {
@@ -453,10 +450,7 @@ fn particles_added_and_removed_between_rebuilds_keep_every_contact() {
 fn own_skins_never_miss_a_contact_between_rebuilds() {
     let mut rng = Rng(7);
     let (lx, ly) = (0.03, 0.03);
-    let mut c = cfg(5e-6, DVec3::ZERO);
-    c.periodic = Periodicity { x: Some((0.0, lx)), y: Some((0.0, ly)) };
-    c.skin = 0.5e-3;
-    let mut w = World::new(c, table1(material(E_STUDY, NU_STUDY, RHO), 0.3, 0.5, 0.0));
+    let mut w = gas_box(lx, ly, 5e-6, 0.5e-3);
     let mut ps = Vec::new();
     // on a lattice of 5 mm (no overlap at the start), jittered by up to 0.5 mm
     for id in 0..216u64 {
@@ -471,26 +465,7 @@ fn own_skins_never_miss_a_contact_between_rebuilds() {
         ps.push(p);
     }
     w.add_particles(&ps);
-    let per = w.config().periodic;
-    let mut touching_seen = 0;
-    for _ in 0..800 {
-        w.step();
-        let p = w.particles();
-        let listed: std::collections::HashSet<(u64, u64)> = w.listed_pair_ids().into_iter().collect();
-        for i in 0..p.len() {
-            for j in i + 1..p.len() {
-                let d = per.min_image(p.positions()[i] - p.positions()[j]);
-                if d.length() < p.radii()[i] + p.radii()[j] {
-                    let (a, b) = (p.ids()[i].min(p.ids()[j]), p.ids()[i].max(p.ids()[j]));
-                    assert!(listed.contains(&(a, b)), "step {}: touching pair {a}, {b} not listed", w.step_count());
-                    touching_seen += 1;
-                }
-            }
-        }
-    }
-    assert!(touching_seen > 100, "too few contacts to test: {touching_seen}");
-    let builds = w.neighbor_builds();
-    assert!(builds <= 35, "{builds} builds in 800 steps");
+    run_listing_every_contact(&mut w, 800, 35);
 }
 
 /// The same for bodies: a body's spheres take their own half skins from their speed at the
@@ -505,10 +480,7 @@ fn own_skins_never_miss_a_contact_between_rebuilds() {
 fn bodies_own_skins_never_miss_a_contact_between_rebuilds() {
     let mut rng = Rng(13);
     let (lx, ly) = (0.03, 0.03);
-    let mut c = cfg(5e-6, DVec3::ZERO);
-    c.periodic = Periodicity { x: Some((0.0, lx)), y: Some((0.0, ly)) };
-    c.skin = 0.5e-3;
-    let mut w = World::new(c, table1(material(E_STUDY, NU_STUDY, RHO), 0.3, 0.5, 0.0));
+    let mut w = gas_box(lx, ly, 5e-6, 0.5e-3);
     let (r, arm) = (0.7e-3, 1.0e-3);
     let mass = 3.0 * sphere_mass(r, RHO);
     for id in 0..125u64 {
@@ -536,28 +508,50 @@ fn bodies_own_skins_never_miss_a_contact_between_rebuilds() {
             material: 0,
         });
     }
-    let per = w.config().periodic;
+    run_listing_every_contact(&mut w, 800, 40);
+}
+
+/// Runs `steps` steps asserting at each that every contact is listed (more than 100 touching
+/// pair-steps in all) and that they took at most `max_builds` neighbour builds.
+fn run_listing_every_contact(w: &mut World, steps: u64, max_builds: u64) {
     let mut touching_seen = 0;
-    for _ in 0..800 {
+    for _ in 0..steps {
         w.step();
-        let p = w.particles();
-        let body = p.body_indices();
-        let listed: std::collections::HashSet<(u64, u64)> = w.listed_pair_ids().into_iter().collect();
-        for i in 0..p.len() {
-            for j in i + 1..p.len() {
-                if body[i] == body[j] {
-                    continue;
-                }
-                let d = per.min_image(p.positions()[i] - p.positions()[j]);
-                if d.length() < p.radii()[i] + p.radii()[j] {
-                    let (a, b) = (p.ids()[i].min(p.ids()[j]), p.ids()[i].max(p.ids()[j]));
-                    assert!(listed.contains(&(a, b)), "step {}: touching pair {a}, {b} not listed", w.step_count());
-                    touching_seen += 1;
-                }
-            }
-        }
+        touching_seen += assert_touching_pairs_listed(w);
     }
     assert!(touching_seen > 100, "too few contacts to test: {touching_seen}");
     let builds = w.neighbor_builds();
-    assert!(builds <= 40, "{builds} builds in 800 steps");
+    assert!(builds <= max_builds, "{builds} builds in {steps} steps");
+}
+
+/// Asserts that every pair of touching spheres (minimum image, brute force), other than two of
+/// one body, is in the world's pair list; returns how many there are.
+fn assert_touching_pairs_listed(w: &World) -> usize {
+    let (p, per) = (w.particles(), w.config().periodic);
+    let body = p.body_indices();
+    let listed: std::collections::HashSet<(u64, u64)> = w.listed_pair_ids().into_iter().collect();
+    let mut touching = 0;
+    for i in 0..p.len() {
+        for j in i + 1..p.len() {
+            if body[i] != NO_BODY && body[i] == body[j] {
+                continue;
+            }
+            let d = per.min_image(p.positions()[i] - p.positions()[j]);
+            if d.length() < p.radii()[i] + p.radii()[j] {
+                let (a, b) = (p.ids()[i].min(p.ids()[j]), p.ids()[i].max(p.ids()[j]));
+                assert!(listed.contains(&(a, b)), "step {}: touching pair {a}, {b} not listed", w.step_count());
+                touching += 1;
+            }
+        }
+    }
+    touching
+}
+
+/// A world without gravity in a box periodic along x (length `lx`) and y (`ly`), time step `dt`,
+/// skin `skin`, of the study's rock (restitution 0.3, friction 0.5, no rolling friction).
+fn gas_box(lx: f64, ly: f64, dt: f64, skin: f64) -> World {
+    let mut c = cfg(dt, DVec3::ZERO);
+    c.periodic = Periodicity { x: Some((0.0, lx)), y: Some((0.0, ly)) };
+    c.skin = skin;
+    World::new(c, table1(material(E_STUDY, NU_STUDY, RHO), 0.3, 0.5, 0.0))
 }
