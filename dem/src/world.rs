@@ -6,8 +6,8 @@
 //!    rigid bodies, which place their sub-spheres ([`crate::integrate::rigid_pass`]); the
 //!    largest displacement since the last neighbour build;
 //! 2. the neighbour rebuild if a particle moved more than its own half skin (skin/2, or more for
-//!    a sphere, free or a body's, that was fast at the last build, see [`crate::neighbor::rebuild`]) or the
-//!    particles changed
+//!    a sphere, free or a body's, that was fast at the last build, see
+//!    [`crate::neighbor::rebuild`]) or the particles changed
 //!    ([`crate::neighbor::rebuild`]; particles added or removed between steps keep the list:
 //!    `World::list_added`, `PairList::drop_removed`);
 //! 3. the force evaluation: the pair pass ([`crate::contact::pair_pass`]) in a fixed sequence

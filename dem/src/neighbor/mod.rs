@@ -5,9 +5,10 @@
 //!
 //! * Each particle has its own half skin h_i, set at the build from its speed then: skin/2,
 //!   or up to the skin for one fast enough to cross skin/2 in fewer than 60 steps (a body's
-//!   sphere by its own velocity, the body's and the turning's). A pair (i, j) is listed when `|x_i − x_j| < R_i + R_j + h_i + h_j`;
-//!   the list is rebuilt when any particle has moved more than its h_i since the last build
-//!   (then no pair can come into contact unlisted: the gap shrank by at most h_i + h_j). The
+//!   sphere by its own velocity, the body's and the turning's). A pair (i, j) is listed when
+//!   `|x_i − x_j| < R_i + R_j + h_i + h_j`; the list is rebuilt when any particle has moved
+//!   more than its h_i since the last build (then no pair can come into contact unlisted: the
+//!   gap shrank by at most h_i + h_j). The
 //!   few fast spheres of a screen (thrown, falling) list a little farther instead of making
 //!   every sphere rebuild every few dozen steps.
 //! * Periodic axes (x and/or y) use a fixed image shift per pair, chosen at build time
